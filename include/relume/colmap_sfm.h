@@ -1,0 +1,50 @@
+// Structure from motion by running the `colmap` program (3.x; option names of 3.13+ are
+// detected from its help): feature extraction, matching and mapping on a folder of photos.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "relume/colmap_model.h"
+
+namespace relume {
+
+struct ColmapSfmOptions {
+  std::filesystem::path images_dir;
+  // Receives database.db, sparse/N/ and colmap.log; the database and sparse/ of an earlier
+  // run are deleted first, so stale results never mix with new ones.
+  std::filesystem::path work_dir;
+  std::string colmap = "colmap";  // a name searched in PATH, or a path
+  std::string camera_model = "OPENCV";
+  // One camera per sub-folder (put each lens in its own folder); otherwise one camera per photo,
+  // each starting from its EXIF focal length.
+  bool single_camera_per_folder = true;
+  // "auto": exhaustive up to `exhaustive_max_photos`, else sequential (photos in capture order).
+  std::string matcher = "auto";  // auto | exhaustive | sequential
+  int exhaustive_max_photos = 80;
+  int sequential_overlap = 15;
+  std::filesystem::path vocab_tree;  // turns on loop detection in sequential matching
+  // Photos to use, relative to images_dir ("a.jpg", "lens2/b.jpg"); empty: every image file.
+  std::vector<std::string> image_names;
+  int max_image_size = 0;    // pixels; 0 keeps COLMAP's default (3200)
+  int max_num_features = 0;  // per photo; 0 keeps COLMAP's default (8192)
+  int num_threads = -1;      // -1: all cores
+  // Smallest sub-model the mapper keeps; 0 keeps COLMAP's default (10, or 80 % of the photos).
+  int min_model_size = 0;
+
+  void Check() const;
+};
+
+struct ColmapSfmResult {
+  ColmapModel model;                    // the sub-model with the most registered photos
+  std::vector<std::string> registered;  // photos in `model`, sorted
+  std::vector<std::string> dropped;     // the other input photos, sorted
+  int num_models = 0;                   // sub-models COLMAP produced
+  std::string colmap_version;           // e.g. "3.8"
+};
+
+// Throws relume::Error naming the failed command, its exit status and the log's last lines.
+ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& options);
+
+}  // namespace relume

@@ -1,0 +1,60 @@
+// The `fit` stage's core (METHOD §2): per texel, Levenberg–Marquardt (Ceres' TinySolver with
+// automatic derivatives) of the diffuse albedo, F0 (RGB) and GGX alpha so that
+//   I_i ≈ E (n.l_i) / r_i^2 [ rho_d / pi + F0 D(h_i; alpha) G / (4 (n.l_i)(n.v_i)) ].
+#pragma once
+
+#include <vector>
+
+#include "relume/material_maps.h"
+#include "relume/separation.h"
+#include "relume/texel_samples.h"
+
+namespace relume {
+
+struct FitOptions {
+  int max_iterations = 40;
+  int min_samples = 3;        // fewer: the texel keeps the prior and confidence 0
+  bool smith_g = true;        // separable Smith shadowing-masking in the model
+  float min_alpha = 0.005f;
+  float max_alpha = 1.0f;
+  // Prior material for texels the photos do not constrain.
+  float prior_f0 = 0.04f;
+  float prior_alpha = 0.25f;
+  // Prior widths: weak enough that well-sampled texels follow their data, strong enough that
+  // an under-constrained specular lobe stays near a plausible dielectric.
+  float prior_diffuse_sigma = 0.2f;
+  float prior_f0_sigma = 0.2f;
+  float prior_log_alpha_sigma = 1.5f;
+  // Expected measurement noise: floor + relative * radiance (JPEG, sensor, registration).
+  float noise_floor = 0.005f;
+  float noise_relative = 0.05f;
+
+  void Check() const;
+};
+
+struct TexelFit {
+  Material material;
+  float rms_error = 0;   // RMS of residuals relative to the measured radiance scale
+  float confidence = 0;  // 0..1
+  int samples = 0;
+};
+
+// Fits one texel from its observations.
+TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
+                  const std::vector<PhotoGeometry>& photos, double flash_intensity,
+                  const glm::vec3& diffuse_estimate, const FitOptions& options);
+
+struct FitSummary {
+  size_t texels = 0;
+  size_t fitted = 0;       // texels with enough samples
+  double mean_rms_error = 0;
+  double seconds = 0;
+};
+
+// Fits every texel in parallel and returns the maps at atlas resolution.
+MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
+                          const std::vector<PhotoGeometry>& photos, double flash_intensity,
+                          const Image& diffuse_estimate, const FitOptions& options,
+                          FitSummary* summary);
+
+}  // namespace relume

@@ -1,0 +1,50 @@
+// Float images read and written through OpenImageIO; sRGB <-> linear; bilinear lookup.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace relume {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::vector<float> pixels;  // row-major, row 0 = top, interleaved channels
+
+  Image() = default;
+  Image(int w, int h, int c, float fill = 0.0f);
+  bool Empty() const { return pixels.empty(); }
+  float& At(int x, int y, int c) { return pixels[(size_t(y) * width + x) * channels + c]; }
+  float At(int x, int y, int c) const { return pixels[(size_t(y) * width + x) * channels + c]; }
+  glm::vec3 Rgb(int x, int y) const;
+  void SetRgb(int x, int y, const glm::vec3& rgb);
+  // Bilinear lookup at a continuous pixel position (pixel centres at +0.5), clamped to edges.
+  glm::vec3 BilinearRgb(double x, double y) const;
+  float Bilinear(double x, double y, int c) const;
+};
+
+float SrgbToLinear(float v);
+float LinearToSrgb(float v);
+
+// A photo as the pipeline sees it: linear radiance, plus which pixels were clipped.
+struct Photo {
+  Image linear;                    // RGB, linear
+  std::vector<uint8_t> saturated;  // 1 where any channel reached the top of the encoding
+};
+
+// Reads any image OpenImageIO reads. 8-bit and 16-bit files are treated as sRGB-encoded
+// unless `assume_linear`; float files (EXR) as linear. Errors name the file.
+Image ReadImage(const std::filesystem::path& path, bool assume_linear = false);
+Photo ReadPhoto(const std::filesystem::path& path);
+// Image size without reading the pixels.
+glm::ivec2 ReadImageSize(const std::filesystem::path& path);
+
+// Writes by extension: .exr as linear half (or float when `full_float`), .png/.jpg as 8-bit
+// sRGB of the clipped linear values. Atomic: temporary name, then rename.
+void WriteImage(const std::filesystem::path& path, const Image& image, bool full_float = false);
+
+}  // namespace relume

@@ -1,0 +1,42 @@
+// Light descriptions shared by relight, evaluate and report. Intensities are in the datasets'
+// linear pixel units: a Lambertian surface of albedo rho at r metres, lit at angle theta by a
+// point light of intensity I, reads rho I cos(theta) / (pi r^2).
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "relume/envmap.h"
+
+namespace relume {
+
+enum class LightType { kFlash, kPoint, kArea, kEnvironment };
+
+struct Light {
+  std::string name;
+  LightType type = LightType::kPoint;
+  // point
+  glm::dvec3 position{0.0};
+  double intensity = 0.0;
+  // area (one-sided rectangle, uniform radiance)
+  glm::dvec3 center{0.0}, normal{0.0, 0.0, -1.0}, u_axis{1.0, 0.0, 0.0};
+  glm::dvec2 size{0.0};
+  double radiance = 0.0;
+  // environment
+  std::filesystem::path file;
+  double strength = 1.0;
+  std::shared_ptr<const EnvironmentMap> environment;
+};
+
+const char* LightTypeName(LightType type);
+
+// Reads a light file: either the datasets' form {"name": {"type": ...}, ...} or relume's
+// {"lights": [{"name": ..., "type": ...}, ...]}. Environment files are resolved relative to
+// the JSON file and loaded (validated). Errors name the file and the light.
+std::vector<Light> ReadLights(const std::filesystem::path& path);
+
+}  // namespace relume

@@ -1,0 +1,49 @@
+// The CPU relighting renderer over a bundle: `ibr`, the paper's image-based method (METHOD
+// §4–5), and `fitted`, analytic shading of the fitted maps with Embree shadow rays.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "relume/brdf.h"
+#include "relume/bundle.h"
+#include "relume/camera.h"
+#include "relume/image.h"
+#include "relume/light.h"
+#include "relume/raycast.h"
+
+namespace relume {
+
+enum class RenderMethod { kIbr, kFitted };
+RenderMethod ParseRenderMethod(const std::string& name);
+const char* RenderMethodName(RenderMethod method);
+
+struct RenderOptions {
+  RenderMethod method = RenderMethod::kIbr;
+  int pixel_samples = 4;         // jittered camera rays per pixel (anti-aliasing)
+  int environment_samples = 64;  // per pixel, fitted environment lighting
+  bool shadows = true;
+  float ibr_exponent = 16.0f;    // alpha_w of the halfway-vector weight (METHOD §4)
+  bool background = true;        // environment visible behind the object
+  BrdfTerms terms;
+  uint64_t seed = 1;
+
+  void Check() const;
+};
+
+class Renderer {
+ public:
+  explicit Renderer(const Bundle& bundle);
+  ~Renderer();
+
+  // Renders linear RGBA (alpha = coverage) at the camera's size. A flash light is placed at
+  // `view`'s flash position using the bundle's calibration.
+  Image Render(const Camera& view, const Light& light, const RenderOptions& options) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace relume

@@ -1,0 +1,72 @@
+// The `separate` stage's core (METHOD §1): project every photo onto the texel atlas with
+// Embree visibility, undo the flash's inverse-square falloff, and estimate the diffuse albedo
+// from the samples farthest from the specular peak.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "relume/camera.h"
+#include "relume/image.h"
+#include "relume/mesh.h"
+#include "relume/shoot.h"
+#include "relume/texel_samples.h"
+
+namespace relume {
+
+struct SeparationOptions {
+  int resolution = 512;          // atlas texels per side
+  float min_cosine = 0.1f;       // drop samples more grazing than this (n.v and n.l)
+  float mask_threshold = 0.5f;   // mask value above which a pixel is object
+  std::vector<std::string> held_out;  // photos left out (for validation)
+
+  void Check() const;
+};
+
+// Per photo: where its camera and flash were (world), what separate and fit need.
+struct PhotoGeometry {
+  glm::vec3 center{0.0f};
+  glm::vec3 flash{0.0f};
+};
+
+// l, v, the flash distance and the cosines of one observation of surface point x, normal n.
+struct SampleGeometry {
+  glm::vec3 l{0.0f}, v{0.0f}, h{0.0f};
+  float r2 = 1.0f;  // squared distance to the flash
+  float n_dot_l = 0, n_dot_v = 0, n_dot_h = 0;
+};
+SampleGeometry ObservationGeometry(const glm::vec3& x, const glm::vec3& n,
+                                   const PhotoGeometry& photo);
+
+// The cameras in `cameras` that have a photo in the shoot, in the shoot's order, with the
+// intrinsics rescaled to the photos' actual size. Photos without a camera are reported.
+CameraSet MatchCamerasToShoot(const Shoot& shoot, const CameraSet& cameras);
+std::vector<PhotoGeometry> PhotoGeometries(const CameraSet& cameras,
+                                           const FlashCalibration& flash);
+
+struct SeparationResult {
+  TexelAtlas atlas;
+  SampleStack samples;     // linear radiance per photo that sees each texel
+  Image diffuse_estimate;  // RGB at atlas resolution
+  size_t photos_used = 0;
+};
+
+SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, const Mesh& mesh,
+                               const SeparationOptions& options);
+
+// Robust diffuse albedo of one texel: the median, per channel, of the flash-normalised
+// radiance I pi r^2 / (E n.l) over the half of the samples farthest from the specular peak.
+glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observation* obs,
+                          size_t count, const std::vector<PhotoGeometry>& photos,
+                          double flash_intensity);
+
+// METHOD §1 and §3: each sample's specular residual S_i = I_i - (rho_d/pi) E (n.l_i)/r_i^2
+// turned into the microfacet sample M_i = 4 S_i r_i^2 (n.v_i) / E, with rho_d the fitted
+// albedo (`diffuse` at atlas resolution). The IBR renderer blends these.
+SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
+                              const std::vector<PhotoGeometry>& photos, double flash_intensity,
+                              const Image& diffuse);
+
+}  // namespace relume

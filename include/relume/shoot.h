@@ -1,0 +1,34 @@
+// A photographer's shoot folder: images/, optional masks/, and shoot.json (the flash rig).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace relume {
+
+struct FlashCalibration {
+  glm::dvec3 offset_camera{0.0};  // flash position in the camera frame (OpenCV axes), metres
+  double intensity = 0.0;         // linear pixel units at 1 m (see light.h)
+};
+
+struct Shoot {
+  std::filesystem::path root;
+  std::filesystem::path images_dir;
+  std::filesystem::path masks_dir;  // empty when the shoot has no masks
+  std::vector<std::string> image_names;  // sorted
+  FlashCalibration flash;
+
+  std::filesystem::path ImagePath(const std::string& name) const;
+  // The mask for an image (masks/<stem>.png), or empty when there is none.
+  std::filesystem::path MaskPath(const std::string& name) const;
+};
+
+// Reads a shoot folder. Refuses a missing folder, an empty images/ and a shoot.json with
+// missing or wrong-typed fields, naming the file.
+Shoot LoadShoot(const std::filesystem::path& root);
+FlashCalibration ReadFlashCalibration(const std::filesystem::path& shoot_json);
+
+}  // namespace relume

@@ -1,0 +1,77 @@
+// The one mechanism every stage uses to run: a banner, an up-to-date check (a hash of the
+// stage's parameters and inputs, not mere existence), output written into a staging folder
+// and swapped into WS/<stage>/ only on success, and a record.json of what was done.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "relume/json_io.h"
+
+namespace relume {
+
+namespace fs = std::filesystem;
+
+class StageRun {
+ public:
+  // `inputs` are files or folders; a folder that holds a record.json (an earlier stage's
+  // output) is represented by that record, which lists its outputs' checksums.
+  StageRun(fs::path workspace, std::string stage, Json parameters, std::vector<fs::path> inputs);
+  ~StageRun();  // removes the staging folder unless committed
+
+  bool UpToDate() const;
+  const std::string& Key() const { return key_; }
+  // Where this run writes: WS/.<stage>.staging-<pid>/.
+  const fs::path& Output() const { return staging_; }
+  fs::path FinalDir() const;
+  // Writes record.json (key, parameters, inputs, output checksums, time, peak memory, `summary`)
+  // and swaps the staging folder into place.
+  void Commit(const Json& summary = Json::object());
+
+ private:
+  fs::path workspace_;
+  std::string stage_;
+  Json parameters_;
+  Json input_hashes_;
+  std::string key_;
+  fs::path staging_;
+  bool committed_ = false;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Restores WS/<stage>/ from an interrupted swap and deletes stale staging folders.
+void RecoverWorkspace(const fs::path& workspace);
+
+// Common shape of a stage executable: declare options on `app`, parse, then `run`. Errors
+// become a one-line message and exit code 1 (2 for bad command lines).
+int StageMain(const std::string& stage, int argc, char** argv,
+              const std::function<void(CLI::App&)>& declare, const std::function<void()>& run);
+
+// "[i/N] label" progress lines, at most every ~2 s or 10 %; thread-safe.
+class Progress {
+ public:
+  Progress(std::string label, size_t total);
+  void Advance(size_t n = 1);
+  void Done();
+
+ private:
+  std::string label_;
+  size_t total_;
+  std::atomic<size_t> done_{0};
+  std::mutex mutex_;
+  size_t last_reported_ = 0;
+  std::chrono::steady_clock::time_point last_time_;
+};
+
+// Peak resident memory of this process, in MiB.
+double PeakMemoryMiB();
+
+}  // namespace relume

@@ -1,0 +1,451 @@
+// Runs COLMAP as a child process (posix_spawn, no shell, so paths need no quoting), streaming
+// its output into work_dir/colmap.log. Option names differ between COLMAP versions (3.13 moved
+// SiftExtraction.use_gpu to FeatureExtraction.use_gpu, ...), so each option is looked up in the
+// command's own `-h` listing, falling back on the version that `colmap help` prints.
+#include "relume/colmap_sfm.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <deque>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <set>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "relume/error.h"
+#include "relume/files.h"
+
+extern char** environ;
+
+namespace relume {
+namespace {
+
+constexpr const char* kCameraModels[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL",
+                                         "RADIAL",         "OPENCV",  "FULL_OPENCV"};
+constexpr size_t kTailLines = 30;
+
+fs::path FindExecutable(const std::string& name) {
+  auto executable = [](const fs::path& p) {
+    return fs::is_regular_file(p) && ::access(p.c_str(), X_OK) == 0;
+  };
+  if (name.find('/') != std::string::npos) {
+    if (!executable(name)) Fail("colmap executable '{}' not found or not executable", name);
+    return name;
+  }
+  const char* path = std::getenv("PATH");
+  std::string dirs = path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin";
+  size_t start = 0;
+  while (start <= dirs.size()) {
+    size_t end = dirs.find(':', start);
+    if (end == std::string::npos) end = dirs.size();
+    fs::path candidate = fs::path(end > start ? dirs.substr(start, end - start) : ".") / name;
+    if (executable(candidate)) return candidate;
+    start = end + 1;
+  }
+  Fail("{} not found in PATH (install COLMAP 3.x, or give the program's path)", name);
+}
+
+bool IsImageFile(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".jpg" || ext == ".jpeg" || ext == ".png" || ext == ".tif" || ext == ".tiff" ||
+         ext == ".bmp";
+}
+
+std::vector<std::string> InputPhotos(const ColmapSfmOptions& o) {
+  std::vector<std::string> names;
+  if (!o.image_names.empty()) {
+    for (const auto& name : o.image_names) {
+      if (!IsSafeRelativePath(name) || !fs::is_regular_file(o.images_dir / name)) {
+        Fail("{}: no photo '{}'", o.images_dir.string(), name);
+      }
+      names.push_back(fs::path(name).generic_string());
+    }
+  } else {
+    for (const auto& entry : fs::recursive_directory_iterator(o.images_dir)) {
+      if (entry.is_regular_file() && IsImageFile(entry.path())) {
+        names.push_back(fs::relative(entry.path(), o.images_dir).generic_string());
+      }
+    }
+  }
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  if (names.size() < 2) {
+    Fail("{}: structure from motion needs at least 2 photos, found {}", o.images_dir.string(),
+         names.size());
+  }
+  return names;
+}
+
+std::string JoinCommand(const fs::path& exe, const std::vector<std::string>& args) {
+  std::string s = exe.string();
+  for (const auto& a : args) s += " " + a;
+  return s;
+}
+
+// One line of output at a time, with the last lines kept for error messages.
+class OutputSink {
+ public:
+  OutputSink(std::FILE* log, std::function<void(const std::string&)> on_line)
+      : log_(log), on_line_(std::move(on_line)) {}
+
+  void Append(const char* data, size_t size) {
+    if (log_ != nullptr) std::fwrite(data, 1, size, log_);
+    for (size_t i = 0; i < size; ++i) {
+      if (data[i] == '\n' || data[i] == '\r') {
+        EndLine();
+      } else if (partial_.size() < 4096) {  // a runaway line cannot grow without bound
+        partial_.push_back(data[i]);
+      }
+    }
+  }
+  void EndLine() {
+    if (partial_.empty()) return;
+    if (on_line_) on_line_(partial_);
+    tail_.push_back(std::move(partial_));
+    if (tail_.size() > kTailLines) tail_.pop_front();
+    partial_.clear();
+  }
+  std::string Tail() const {
+    std::string s;
+    for (const auto& line : tail_) s += "  " + line + "\n";
+    return s;
+  }
+  const std::deque<std::string>& tail() const { return tail_; }
+
+ private:
+  std::FILE* log_;
+  std::function<void(const std::string&)> on_line_;
+  std::string partial_;
+  std::deque<std::string> tail_;
+};
+
+// Runs `exe args...` with stdin from /dev/null and stdout+stderr into `sink`; returns the
+// wait status.
+int RunChild(const fs::path& exe, const std::vector<std::string>& args, OutputSink* sink) {
+  int pipe_fds[2];
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) Fail("pipe: {}", std::strerror(errno));
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 1);  // dup2 clears O_CLOEXEC
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 2);
+
+  std::vector<std::string> argv_storage{exe.string()};
+  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  argv.reserve(argv_storage.size() + 1);
+  for (auto& a : argv_storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+
+  pid_t pid = 0;
+  const int spawn_error = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(pipe_fds[1]);
+  if (spawn_error != 0) {
+    ::close(pipe_fds[0]);
+    Fail("cannot start {}: {}", exe.string(), std::strerror(spawn_error));
+  }
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof(buffer));
+    if (n > 0) {
+      sink->Append(buffer, static_cast<size_t>(n));
+    } else if (n == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  sink->EndLine();
+  ::close(pipe_fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) Fail("waitpid for {}: {}", exe.string(), std::strerror(errno));
+  }
+  return status;
+}
+
+std::string DescribeStatus(int status) {
+  if (WIFEXITED(status)) return fmt::format("exit code {}", WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return fmt::format("killed by signal {}", WTERMSIG(status));
+  return fmt::format("wait status {}", status);
+}
+
+bool Succeeded(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+class Colmap {
+ public:
+  Colmap(fs::path exe, fs::path log_path) : exe_(std::move(exe)), log_path_(std::move(log_path)) {
+    log_ = std::fopen(log_path_.c_str(), "w");
+    if (log_ == nullptr) Fail("{}: cannot write: {}", log_path_.string(), std::strerror(errno));
+  }
+  ~Colmap() { std::fclose(log_); }
+  Colmap(const Colmap&) = delete;
+  Colmap& operator=(const Colmap&) = delete;
+
+  // Output of a command that only prints (help); empty when it fails.
+  std::string Capture(const std::vector<std::string>& args) {
+    std::string text;
+    OutputSink sink(nullptr, [&](const std::string& line) {
+      if (text.size() < (1 << 20)) text += line + "\n";
+    });
+    return Succeeded(RunChild(exe_, args, &sink)) ? text : std::string();
+  }
+
+  // A pipeline step: streamed into the log, progress lines echoed now and then.
+  void Run(const std::string& step, const std::vector<std::string>& args) {
+    const std::string command = JoinCommand(exe_, args);
+    std::fprintf(log_, "\n$ %s\n", command.c_str());
+    std::fflush(log_);
+    const auto start = std::chrono::steady_clock::now();
+    auto last_report = start;
+    // COLMAP 3.x progress lines; other versions just report less often.
+    static const std::regex kProgress(
+        R"(Processed file \[\d+/\d+\]|Matching (block|image) \[[^\]]*\]|Registering image #\d+ \(\d+\))");
+    OutputSink sink(log_, [&](const std::string& line) {
+      std::smatch m;
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_report > std::chrono::seconds(10) && std::regex_search(line, m, kProgress)) {
+        spdlog::info("  {}: {}", step, m.str());
+        last_report = now;
+      }
+    });
+    const int status = RunChild(exe_, args, &sink);
+    std::fflush(log_);
+    if (!Succeeded(status)) {
+      Fail("COLMAP {} failed ({}): {}\nlast lines of {}:\n{}", step, DescribeStatus(status),
+           command, log_path_.string(), sink.Tail());
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    spdlog::info("  {} done in {:.1f} s", step, seconds);
+  }
+
+  const fs::path& log_path() const { return log_path_; }
+
+ private:
+  fs::path exe_;
+  fs::path log_path_;
+  std::FILE* log_;
+};
+
+struct Version {
+  int major = 0, minor = 0;
+  bool known = false;
+  bool AtLeast(int ma, int mi) const { return major > ma || (major == ma && minor >= mi); }
+};
+
+Version ParseVersion(const std::string& help) {
+  std::smatch m;
+  static const std::regex kVersion(R"(COLMAP\s+(\d+)\.(\d+))");
+  if (!std::regex_search(help, m, kVersion)) return {};
+  return {std::stoi(m[1]), std::stoi(m[2]), true};
+}
+
+// The option name, among `candidates` (newest first), that a command's `-h` listing offers.
+// Without a listing, the version decides: newest from 3.13, oldest before.
+std::string PickOption(const std::string& help, const Version& version,
+                       const std::vector<std::string>& candidates) {
+  if (help.empty()) {
+    return version.known && !version.AtLeast(3, 13) ? candidates.back() : candidates.front();
+  }
+  for (const auto& c : candidates) {
+    if (help.find("--" + c + " ") != std::string::npos) return c;
+  }
+  spdlog::warn("colmap does not list option {}; leaving it at its default", candidates.front());
+  return {};
+}
+
+// Appends `--name value` for options the command knows, for each of `section` = extraction
+// or matching (FeatureX in 3.13+, SiftX before).
+void AddOptions(const std::string& help, const Version& version, const std::string& section,
+                const std::vector<std::pair<std::string, std::string>>& key_values,
+                std::vector<std::string>* args) {
+  const std::string sift = section == "Extraction" ? "SiftExtraction" : "SiftMatching";
+  for (const auto& [key, value] : key_values) {
+    const std::string name =
+        PickOption(help, version, {"Feature" + section + "." + key, sift + "." + key});
+    if (!name.empty()) args->insert(args->end(), {"--" + name, value});
+  }
+}
+
+// The sub-model of sparse/ with the most registered images.
+std::pair<ColmapModel, int> LargestModel(const fs::path& sparse) {
+  ColmapModel best;
+  int count = 0;
+  std::vector<fs::path> dirs;
+  for (const auto& entry : fs::directory_iterator(sparse)) {
+    if (entry.is_directory()) dirs.push_back(entry.path());
+  }
+  std::sort(dirs.begin(), dirs.end());  // ties go to the lowest number, COLMAP's first model
+  for (const auto& dir : dirs) {
+    ColmapModel model = ReadColmapModel(dir);
+    spdlog::info("  model {}: {} photos, {} points", dir.filename().string(),
+                 model.cameras.cameras.size(), model.points.size());
+    if (count == 0 || model.cameras.cameras.size() > best.cameras.cameras.size()) {
+      best = std::move(model);
+    }
+    ++count;
+  }
+  return {std::move(best), count};
+}
+
+void RemoveIfPresent(const fs::path& p) {
+  std::error_code ec;
+  fs::remove_all(p, ec);
+  if (ec) Fail("{}: cannot remove: {}", p.string(), ec.message());
+}
+
+}  // namespace
+
+void ColmapSfmOptions::Check() const {
+  if (images_dir.empty() || !fs::is_directory(images_dir)) {
+    Fail("colmap: images folder '{}' does not exist", images_dir.string());
+  }
+  if (work_dir.empty()) Fail("colmap: no work folder given");
+  if (colmap.empty()) Fail("colmap: empty program name");
+  if (std::find(std::begin(kCameraModels), std::end(kCameraModels), camera_model) ==
+      std::end(kCameraModels)) {
+    Fail(
+        "colmap: camera model '{}' is not one relume reads (SIMPLE_PINHOLE, PINHOLE, "
+        "SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV)",
+        camera_model);
+  }
+  if (matcher != "auto" && matcher != "exhaustive" && matcher != "sequential") {
+    Fail("colmap: matcher '{}' is not auto, exhaustive or sequential", matcher);
+  }
+  if (exhaustive_max_photos < 2) Fail("colmap: exhaustive_max_photos must be at least 2");
+  if (sequential_overlap < 1) Fail("colmap: sequential_overlap must be at least 1");
+  if (!vocab_tree.empty() && !fs::is_regular_file(vocab_tree)) {
+    Fail("colmap: vocabulary tree '{}' does not exist", vocab_tree.string());
+  }
+  if (max_image_size < 0 || max_num_features < 0 || min_model_size < 0) {
+    Fail(
+        "colmap: max_image_size, max_num_features and min_model_size must be positive (or 0 for "
+        "the default)");
+  }
+  if (num_threads == 0 || num_threads < -1) Fail("colmap: num_threads must be -1 or positive");
+}
+
+ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
+  o.Check();
+  const fs::path exe = FindExecutable(o.colmap);
+  const std::vector<std::string> photos = InputPhotos(o);
+
+  std::error_code ec;
+  fs::create_directories(o.work_dir, ec);
+  if (ec) Fail("{}: cannot create: {}", o.work_dir.string(), ec.message());
+  const fs::path database = o.work_dir / "database.db";
+  const fs::path sparse = o.work_dir / "sparse";
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    RemoveIfPresent(database.string() + suffix);
+  }
+  RemoveIfPresent(sparse);
+  fs::create_directories(sparse);
+
+  Colmap colmap(exe, o.work_dir / "colmap.log");
+  ColmapSfmResult result;
+  const Version version = ParseVersion(colmap.Capture({"help"}));
+  result.colmap_version = version.known ? fmt::format("{}.{}", version.major, version.minor) : "";
+  spdlog::info("COLMAP {} ({}) on {} photos in {}; log: {}",
+               version.known ? result.colmap_version : "of unknown version", exe.string(),
+               photos.size(), o.images_dir.string(), colmap.log_path().string());
+
+  std::vector<std::string> image_list_args;
+  if (!o.image_names.empty()) {
+    std::string list;
+    for (const auto& name : photos) list += name + "\n";
+    WriteTextFileAtomic(o.work_dir / "image_list.txt", list);
+    image_list_args = {"--image_list_path", (o.work_dir / "image_list.txt").string()};
+  }
+  const std::string threads = std::to_string(o.num_threads);
+
+  spdlog::info("[1/3] feature extraction");
+  std::vector<std::string> extract = {"feature_extractor",
+                                      "--database_path",
+                                      database.string(),
+                                      "--image_path",
+                                      o.images_dir.string(),
+                                      "--ImageReader.camera_model",
+                                      o.camera_model,
+                                      "--ImageReader.single_camera_per_folder",
+                                      o.single_camera_per_folder ? "1" : "0"};
+  extract.insert(extract.end(), image_list_args.begin(), image_list_args.end());
+  std::vector<std::pair<std::string, std::string>> extraction_options = {{"use_gpu", "0"},
+                                                                         {"num_threads", threads}};
+  if (o.max_image_size > 0) {
+    extraction_options.emplace_back("max_image_size", std::to_string(o.max_image_size));
+  }
+  if (o.max_num_features > 0) {
+    extraction_options.emplace_back("max_num_features", std::to_string(o.max_num_features));
+  }
+  AddOptions(colmap.Capture({"feature_extractor", "-h"}), version, "Extraction", extraction_options,
+             &extract);
+  colmap.Run("feature extraction", extract);
+
+  const bool exhaustive =
+      o.matcher == "exhaustive" ||
+      (o.matcher == "auto" && static_cast<int>(photos.size()) <= o.exhaustive_max_photos);
+  const std::string matcher = exhaustive ? "exhaustive_matcher" : "sequential_matcher";
+  spdlog::info("[2/3] {} matching", exhaustive ? "exhaustive" : "sequential");
+  std::vector<std::string> match = {matcher, "--database_path", database.string()};
+  if (!exhaustive) {
+    match.insert(match.end(),
+                 {"--SequentialMatching.overlap", std::to_string(o.sequential_overlap),
+                  "--SequentialMatching.loop_detection", o.vocab_tree.empty() ? "0" : "1"});
+    if (!o.vocab_tree.empty()) {
+      match.insert(match.end(), {"--SequentialMatching.vocab_tree_path", o.vocab_tree.string()});
+    }
+  }
+  AddOptions(colmap.Capture({matcher, "-h"}), version, "Matching",
+             {{"use_gpu", "0"}, {"num_threads", threads}}, &match);
+  colmap.Run("matching", match);
+
+  spdlog::info("[3/3] mapping");
+  std::vector<std::string> map = {"mapper",        "--database_path",      database.string(),
+                                  "--image_path",  o.images_dir.string(),  "--output_path",
+                                  sparse.string(), "--Mapper.num_threads", threads};
+  map.insert(map.end(), image_list_args.begin(), image_list_args.end());
+  if (o.min_model_size > 0) {
+    map.insert(map.end(), {"--Mapper.min_model_size", std::to_string(o.min_model_size)});
+  }
+  colmap.Run("mapping", map);
+
+  auto [model, num_models] = LargestModel(sparse);
+  if (num_models == 0 || model.cameras.cameras.empty()) {
+    Fail("COLMAP registered none of the {} photos (too little overlap or texture?); see {}",
+         photos.size(), colmap.log_path().string());
+  }
+  result.model = std::move(model);
+  result.num_models = num_models;
+  std::set<std::string> registered;
+  for (const auto& cam : result.model.cameras.cameras) registered.insert(cam.image_name);
+  result.registered.assign(registered.begin(), registered.end());
+  for (const auto& name : photos) {
+    if (registered.count(name) == 0) result.dropped.push_back(name);
+  }
+  spdlog::info("COLMAP registered {} of {} photos in its largest of {} model(s)",
+               result.registered.size(), photos.size(), num_models);
+  if (!result.dropped.empty()) {
+    spdlog::warn("{} photo(s) not in the largest model: {}{}", result.dropped.size(),
+                 result.dropped.front(), result.dropped.size() > 1 ? ", ..." : "");
+  }
+  return result;
+}
+
+}  // namespace relume

@@ -1,0 +1,70 @@
+#include "relume/map_comparison.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "relume/error.h"
+
+namespace relume {
+namespace {
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  const size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + mid, values.end());
+  return values[mid];
+}
+
+}  // namespace
+
+Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
+                          int min_photos) {
+  const Image diffuse = ReadImage(truth_maps / "diffuse_albedo.exr", true);
+  const Image f0 = ReadImage(truth_maps / "specular_f0.exr", true);
+  const Image alpha = ReadImage(truth_maps / "ggx_alpha.exr", true);
+  const Image metallic = ReadImage(truth_maps / "metallic.png", true);
+  const TexelAtlas& atlas = bundle.atlas;
+  const int res = atlas.resolution;
+  double squared = 0;
+  size_t values = 0;
+  std::vector<double> metal_f0, dielectric_f0, alpha_error;
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % res), y = int(texel / res);
+    // The same UV in the truth maps' pixels (both have row 0 = v 1).
+    auto at = [&](const Image& image) {
+      return glm::vec2((x + 0.5) / res * image.width, (y + 0.5) / res * image.height);
+    };
+    const glm::vec2 pd = at(diffuse), pf = at(f0), pa = at(alpha), pm = at(metallic);
+    const glm::vec3 true_diffuse = diffuse.BilinearRgb(pd.x, pd.y);
+    const glm::vec3 fit_diffuse = bundle.maps.diffuse_albedo.Rgb(x, y);
+    for (int c = 0; c < 3; ++c) {
+      squared += double(fit_diffuse[c] - true_diffuse[c]) * (fit_diffuse[c] - true_diffuse[c]);
+      ++values;
+    }
+    const glm::vec3 true_f0 = f0.BilinearRgb(pf.x, pf.y);
+    const glm::vec3 fit_f0 = bundle.maps.specular_f0.Rgb(x, y);
+    if (metallic.Bilinear(pm.x, pm.y, 0) > 0.5f) {
+      double rel = 0;
+      for (int c = 0; c < 3; ++c) rel += std::abs(fit_f0[c] - true_f0[c]) / std::max(true_f0[c], 1e-3f);
+      metal_f0.push_back(rel / 3);
+    } else {
+      dielectric_f0.push_back(std::abs((fit_f0.x + fit_f0.y + fit_f0.z) / 3 - 0.04));
+    }
+    alpha_error.push_back(std::abs(bundle.maps.ggx_alpha.At(x, y, 0) - alpha.Bilinear(pa.x, pa.y, 0)));
+  }
+  if (values == 0) Fail("no texel is seen by {} photos; nothing to compare", min_photos);
+  const double mse = squared / double(values);
+  Json out = {{"texels", values / 3},
+              {"min_photos", min_photos},
+              {"diffuse_albedo_psnr", mse > 0 ? 10 * std::log10(1.0 / mse) : 100.0},
+              {"ggx_alpha_median_abs_error", Median(alpha_error)},
+              {"metal_texels", metal_f0.size()},
+              {"dielectric_texels", dielectric_f0.size()}};
+  if (!metal_f0.empty()) out["f0_metal_median_relative_error"] = Median(metal_f0);
+  if (!dielectric_f0.empty()) out["f0_dielectric_median_abs_deviation"] = Median(dielectric_f0);
+  return out;
+}
+
+}  // namespace relume

@@ -1,0 +1,41 @@
+#include "relume/relight_job.h"
+
+namespace relume {
+
+void RenderFlags::Declare(CLI::App& app) {
+  app.add_option("--method", method, "ibr (the paper's image-based method) or fitted")
+      ->capture_default_str();
+  app.add_option("--pixel-samples", options.pixel_samples, "Camera rays per pixel")
+      ->capture_default_str();
+  app.add_option("--env-samples", options.environment_samples,
+                 "Light samples per pixel for environment and area lights")
+      ->capture_default_str();
+  app.add_option("--ibr-exponent", options.ibr_exponent, "Halfway-vector blending exponent")
+      ->capture_default_str();
+  app.add_option("--seed", options.seed, "Random seed")->capture_default_str();
+  app.add_flag("--no-shadows", no_shadows, "Leave out shadow rays");
+  app.add_flag("--fresnel", options.terms.fresnel, "Schlick Fresnel in the fitted model");
+}
+
+RenderOptions RenderFlags::Resolve() const {
+  RenderOptions resolved = options;
+  resolved.method = ParseRenderMethod(method);
+  resolved.shadows = !no_shadows;
+  resolved.Check();
+  return resolved;
+}
+
+Json RenderFlags::ToJson() const {
+  const RenderOptions o = Resolve();
+  return {{"method", method},           {"pixel_samples", o.pixel_samples},
+          {"env_samples", o.environment_samples}, {"ibr_exponent", o.ibr_exponent},
+          {"shadows", o.shadows},       {"fresnel", o.terms.fresnel},
+          {"seed", o.seed}};
+}
+
+void WriteRendering(const std::filesystem::path& dir, const std::string& stem, const Image& rgba) {
+  WriteImage(dir / (stem + ".exr"), rgba);
+  WriteImage(dir / (stem + ".png"), rgba);
+}
+
+}  // namespace relume

@@ -1,0 +1,368 @@
+#include "relume/render.h"
+
+#include <cmath>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "relume/error.h"
+#include "relume/separation.h"
+
+namespace relume {
+
+RenderMethod ParseRenderMethod(const std::string& name) {
+  if (name == "ibr") return RenderMethod::kIbr;
+  if (name == "fitted") return RenderMethod::kFitted;
+  Fail("unknown render method \"{}\" (ibr or fitted)", name);
+}
+
+const char* RenderMethodName(RenderMethod method) {
+  return method == RenderMethod::kIbr ? "ibr" : "fitted";
+}
+
+void RenderOptions::Check() const {
+  if (pixel_samples < 1 || pixel_samples > 256) Fail("--pixel-samples must be in [1, 256]");
+  if (environment_samples < 1 || environment_samples > 65536) {
+    Fail("--env-samples must be in [1, 65536]");
+  }
+  if (!(ibr_exponent > 0 && ibr_exponent < 10000)) Fail("--ibr-exponent must be positive");
+}
+
+namespace {
+
+constexpr glm::vec3 kLuminance(0.2126f, 0.7152f, 0.0722f);
+
+// Small counter-based generator: the same pixel gets the same numbers on any thread count.
+class Random {
+ public:
+  Random(uint64_t seed, uint64_t stream) : state_(seed * 0x9E3779B97F4A7C15ull + stream) {
+    Next();
+  }
+  float Uniform() { return float(Next() >> 40) * (1.0f / 16777216.0f); }
+
+ private:
+  uint64_t Next() {  // splitmix64
+    uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  uint64_t state_;
+};
+
+// Blackman–Harris weight over a 1.5 px wide pixel filter (Cycles' default), d in pixels.
+float PixelFilterWeight(float dx, float dy) {
+  auto bh = [](float d) {
+    const float width = 1.5f;
+    const float x = std::abs(d) / width + 0.5f;  // 0..1 across the filter
+    if (x <= 0.0f || x >= 1.0f) return 0.0f;
+    const float a = 2.0f * float(kPi) * x;
+    return 0.35875f - 0.48829f * std::cos(a) + 0.14128f * std::cos(2 * a) -
+           0.01168f * std::cos(3 * a);
+  };
+  return bh(dx) * bh(dy);
+}
+
+glm::vec3 Reflect(const glm::vec3& v, const glm::vec3& h) { return 2.0f * glm::dot(v, h) * h - v; }
+
+// The texels whose samples are blended at a surface point, with bilinear weights.
+struct TexelFootprint {
+  int index[4];
+  float weight[4];
+  int count = 0;
+};
+
+TexelFootprint Footprint(const TexelAtlas& atlas, glm::vec2 texel) {
+  TexelFootprint fp;
+  const float fx = texel.x - 0.5f, fy = texel.y - 0.5f;
+  const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+  const float tx = fx - x0, ty = fy - y0;
+  float total = 0;
+  for (int dy = 0; dy <= 1; ++dy) {
+    for (int dx = 0; dx <= 1; ++dx) {
+      const int t = atlas.Lookup(x0 + dx, y0 + dy);
+      const float w = (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty);
+      if (t < 0 || w <= 0) continue;
+      fp.index[fp.count] = t;
+      fp.weight[fp.count++] = w;
+      total += w;
+    }
+  }
+  for (int i = 0; i < fp.count; ++i) fp.weight[i] /= total;
+  if (fp.count == 0) {
+    const int t = atlas.Lookup(int(texel.x), int(texel.y));
+    if (t >= 0) {
+      fp.index[0] = t;
+      fp.weight[0] = 1;
+      fp.count = 1;
+    }
+  }
+  return fp;
+}
+
+struct SurfacePoint {
+  glm::vec3 x, n, v;
+  glm::vec2 texel;
+  Material material;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  const Bundle& bundle;
+  RayScene scene;
+  std::vector<PhotoGeometry> photos;
+
+  explicit Impl(const Bundle& b)
+      : bundle(b), scene(b.mesh), photos(PhotoGeometries(b.cameras, b.flash)) {}
+
+  // --- image-based (METHOD §4–5) -------------------------------------------------------
+
+  // Halfway-vector blending: M̂(h) = Σ w_i M_i / Σ w_i, w_i = 1 / (1 - (h.h_i)^α_w) - 1.
+  glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent) const {
+    glm::vec3 sum(0.0f);
+    float total = 0.0f;
+    for (int k = 0; k < fp.count; ++k) {
+      const int t = fp.index[k];
+      const glm::vec3& tx = bundle.atlas.positions[t];
+      const glm::vec3& tn = bundle.atlas.normals[t];
+      const Observation* obs = bundle.ibr_samples.Begin(t);
+      const size_t count = bundle.ibr_samples.CountAt(t);
+      for (size_t i = 0; i < count; ++i) {
+        const SampleGeometry g = ObservationGeometry(tx, tn, photos[obs[i].photo]);
+        const float c = std::min(std::max(0.0f, glm::dot(h, g.h)), 0.999999f);
+        const float w = fp.weight[k] * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
+        sum += w * obs[i].radiance;
+        total += w;
+      }
+    }
+    return total > 0 ? sum / total : glm::vec3(0.0f);
+  }
+
+  // Σ_i M_i L(l'_i) / Σ_i D(h_i), l'_i = v reflected across photo i's halfway vector (§5).
+  template <typename RadianceFn>
+  glm::vec3 ReflectedSamples(const SurfacePoint& s, const TexelFootprint& fp,
+                             const RadianceFn& radiance) const {
+    const float f0 = glm::dot(s.material.specular_f0, kLuminance);
+    if (f0 <= 1e-4f) return glm::vec3(0.0f);
+    glm::vec3 sum(0.0f);
+    float d_sum = 0.0f;
+    for (int k = 0; k < fp.count; ++k) {
+      const int t = fp.index[k];
+      const glm::vec3& tx = bundle.atlas.positions[t];
+      const glm::vec3& tn = bundle.atlas.normals[t];
+      const Observation* obs = bundle.ibr_samples.Begin(t);
+      const size_t count = bundle.ibr_samples.CountAt(t);
+      for (size_t i = 0; i < count; ++i) {
+        const SampleGeometry g = ObservationGeometry(tx, tn, photos[obs[i].photo]);
+        const glm::vec3 m = glm::max(obs[i].radiance, glm::vec3(0.0f));
+        const float d = glm::dot(m, kLuminance) / f0;
+        if (d <= 0) continue;
+        const glm::vec3 l = Reflect(s.v, g.h);
+        if (glm::dot(l, s.n) <= 0) continue;
+        sum += fp.weight[k] * m * radiance(l);
+        d_sum += fp.weight[k] * d;
+      }
+    }
+    return d_sum > 0 ? sum / d_sum : glm::vec3(0.0f);
+  }
+
+  // --- shading -----------------------------------------------------------------------------
+
+  glm::vec3 ShadePoint(const SurfacePoint& s, const TexelFootprint& fp, const glm::vec3& q,
+                       double intensity, const RenderOptions& o) const {
+    const glm::vec3 to_light = q - s.x;
+    const float d2 = glm::dot(to_light, to_light);
+    const glm::vec3 l = to_light / std::sqrt(d2);
+    const float n_dot_l = glm::dot(s.n, l);
+    const float n_dot_v = glm::dot(s.n, s.v);
+    if (n_dot_l <= 0 || n_dot_v <= 0) return glm::vec3(0.0f);
+    if (o.shadows && !scene.Visible(s.x, s.n, q)) return glm::vec3(0.0f);
+    const float irradiance = float(intensity) * n_dot_l / d2;
+    if (o.method == RenderMethod::kFitted) {
+      return irradiance * EvalBrdf(s.material, s.n, l, s.v, o.terms);
+    }
+    const glm::vec3 h = glm::normalize(l + s.v);
+    const glm::vec3 m = BlendMicrofacet(fp, h, o.ibr_exponent);
+    return irradiance * (s.material.diffuse_albedo / float(kPi) +
+                         m / (4.0f * n_dot_l * std::max(n_dot_v, 0.05f)));
+  }
+
+  glm::vec3 ShadeArea(const SurfacePoint& s, const TexelFootprint& fp, const Light& light,
+                      int samples, Random* rng, const RenderOptions& o) const {
+    const glm::vec3 c(light.center), ln(light.normal), u(light.u_axis);
+    const glm::vec3 w = glm::cross(ln, u);
+    const float area = float(light.size.x * light.size.y);
+    glm::vec3 diffuse(0.0f), specular(0.0f);
+    for (int k = 0; k < samples; ++k) {
+      const glm::vec3 p = c + (rng->Uniform() - 0.5f) * float(light.size.x) * u +
+                          (rng->Uniform() - 0.5f) * float(light.size.y) * w;
+      const glm::vec3 to = p - s.x;
+      const float d2 = glm::dot(to, to);
+      const glm::vec3 l = to / std::sqrt(d2);
+      const float cos_light = -glm::dot(ln, l);
+      const float cos_surface = glm::dot(s.n, l);
+      if (cos_light <= 0 || cos_surface <= 0) continue;
+      if (o.shadows && !scene.Visible(s.x, s.n, p)) continue;
+      // E = ∫ L cosθ_l cosθ_s / r² dA, estimated with uniform area samples.
+      const float e = float(light.radiance) * cos_light * cos_surface / d2 * area / samples;
+      if (o.method == RenderMethod::kFitted) {
+        diffuse += e * EvalBrdf(s.material, s.n, l, s.v, o.terms);
+      } else {
+        diffuse += e * s.material.diffuse_albedo / float(kPi);
+      }
+    }
+    if (o.method == RenderMethod::kIbr) {
+      // METHOD §6: the light as a radiance function of direction, with a smooth fall-off
+      // just outside its edges so photos do not switch off abruptly.
+      specular = ReflectedSamples(s, fp, [&](const glm::vec3& l) {
+        const float denom = glm::dot(l, -ln);
+        if (denom <= 1e-6f) return glm::vec3(0.0f);
+        const float t = glm::dot(s.x - c, ln) / denom;  // ray-plane, front side only
+        if (t <= 0) return glm::vec3(0.0f);
+        const glm::vec3 hit = s.x + t * l - c;
+        const float eu = std::abs(glm::dot(hit, u)) / (0.5f * float(light.size.x));
+        const float ew = std::abs(glm::dot(hit, w)) / (0.5f * float(light.size.y));
+        const float outside = std::max(0.0f, std::max(eu, ew) - 1.0f);
+        const float weight = std::exp(-outside * outside * 8.0f);
+        return glm::vec3(float(light.radiance) * weight);
+      });
+    }
+    return diffuse + specular;
+  }
+
+  glm::vec3 ShadeEnvironment(const SurfacePoint& s, const TexelFootprint& fp,
+                             const EnvironmentMap& env, int samples, Random* rng,
+                             const RenderOptions& o) const {
+    if (o.method == RenderMethod::kIbr) {
+      const float level = std::ceil(
+          0.5f * std::log2(float(env.Width()) * env.Height() / float(photos.size())));
+      const glm::vec3 diffuse = s.material.diffuse_albedo / float(kPi) * env.Irradiance(s.n);
+      const glm::vec3 specular =
+          ReflectedSamples(s, fp, [&](const glm::vec3& l) { return env.Lookup(l, level); });
+      return diffuse + specular;
+    }
+    // Fitted: multiple importance sampling of the environment (luminance) and the BRDF
+    // (cosine for diffuse, GGX visible normals for specular), balance heuristic.
+    const Material& m = s.material;
+    const float diffuse_weight = glm::dot(m.diffuse_albedo, kLuminance);
+    const float specular_weight = glm::dot(m.specular_f0, kLuminance);
+    const float p_diffuse = diffuse_weight / std::max(diffuse_weight + specular_weight, 1e-6f);
+    glm::vec3 t, b;
+    OrthonormalBasis(s.n, &t, &b);
+    auto brdf_pdf = [&](const glm::vec3& l) {
+      const float cos_l = std::max(0.0f, glm::dot(s.n, l));
+      return p_diffuse * cos_l / float(kPi) +
+             (1 - p_diffuse) * GgxReflectionPdf(s.n, s.v, l, m.alpha);
+    };
+    glm::vec3 sum(0.0f);
+    const int half = std::max(1, samples / 2);
+    for (int k = 0; k < 2 * half; ++k) {
+      const bool from_env = k < half;
+      glm::vec3 l;
+      if (from_env) {
+        float pdf;
+        l = env.Sample(rng->Uniform(), rng->Uniform(), &pdf);
+      } else if (rng->Uniform() < p_diffuse) {
+        const float r1 = rng->Uniform(), r2 = rng->Uniform();
+        const float r = std::sqrt(r1), phi = 2.0f * float(kPi) * r2;
+        l = r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0f, 1 - r1)) * s.n;
+      } else {
+        const glm::vec3 h = SampleGgxVisibleNormal(s.n, s.v, m.alpha, rng->Uniform(), rng->Uniform());
+        l = Reflect(s.v, h);
+      }
+      const float cos_l = glm::dot(s.n, l);
+      if (cos_l <= 0) continue;
+      const float pe = env.Pdf(l), pb = brdf_pdf(l);
+      const float pdf = from_env ? pe : pb;
+      if (pdf <= 0) continue;
+      const float mis = pdf / (pe + pb);
+      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, 1e30f)) continue;
+      sum += mis * EvalBrdf(m, s.n, l, s.v, o.terms) * env.Lookup(l, 0.0f) * cos_l / pdf;
+    }
+    return sum / float(half);
+  }
+
+  // Radiance along one camera ray; `alpha` receives 1 on a hit.
+  glm::vec3 Trace(const glm::vec3& origin, const glm::vec3& dir, const Camera& view,
+                  const Light& light, const RenderOptions& o, int env_samples, Random* rng,
+                  float* alpha) const {
+    const RayHit hit = scene.Intersect(origin, dir);
+    if (!hit.hit) {
+      *alpha = 0;
+      if (light.type == LightType::kEnvironment && o.background) {
+        return light.environment->Lookup(dir, 0.0f);
+      }
+      return glm::vec3(0.0f);
+    }
+    *alpha = 1;
+    const Mesh& mesh = bundle.mesh;
+    SurfacePoint s;
+    s.x = mesh.PositionAt(hit.face, hit.u, hit.v);
+    s.n = mesh.NormalAt(hit.face, hit.u, hit.v);
+    s.v = -dir;
+    if (glm::dot(s.n, s.v) < 0) {
+      // The shading normal faces away from the viewer at grazing silhouettes: bend it just
+      // enough to face the camera.
+      s.n = glm::normalize(s.n - (glm::dot(s.n, s.v) - 1e-3f) * s.v);
+    }
+    s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
+    s.material = bundle.maps.Sample(bundle.atlas, s.texel);
+    const TexelFootprint fp = o.method == RenderMethod::kIbr ? Footprint(bundle.atlas, s.texel)
+                                                             : TexelFootprint{};
+    switch (light.type) {
+      case LightType::kFlash:
+        return ShadePoint(s, fp, glm::vec3(view.FlashPosition(bundle.flash.offset_camera)),
+                          bundle.flash.intensity, o);
+      case LightType::kPoint:
+        return ShadePoint(s, fp, glm::vec3(light.position), light.intensity, o);
+      case LightType::kArea:
+        return ShadeArea(s, fp, light, env_samples, rng, o);
+      case LightType::kEnvironment:
+        return ShadeEnvironment(s, fp, *light.environment, env_samples, rng, o);
+    }
+    return glm::vec3(0.0f);
+  }
+};
+
+Renderer::Renderer(const Bundle& bundle) : impl_(std::make_unique<Impl>(bundle)) {}
+Renderer::~Renderer() = default;
+
+Image Renderer::Render(const Camera& view, const Light& light, const RenderOptions& o) const {
+  o.Check();
+  if (light.type == LightType::kEnvironment && !light.environment) {
+    Fail("light \"{}\": environment map not loaded", light.name);
+  }
+  const int width = view.intrinsics.width, height = view.intrinsics.height;
+  Image image(width, height, 4);
+  const int grid = std::max(1, int(std::lround(std::sqrt(double(o.pixel_samples)))));
+  const int per_ray = std::max(1, o.environment_samples / (grid * grid));
+  const glm::vec3 origin(view.Center());
+  tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      for (int x = 0; x < width; ++x) {
+        Random rng(o.seed, uint64_t(y) * width + x);
+        glm::vec3 color(0.0f);
+        float alpha = 0, total = 0;
+        // Stratified sub-pixel positions over the filter's 1.5 px footprint.
+        for (int sy = 0; sy < grid; ++sy) {
+          for (int sx = 0; sx < grid; ++sx) {
+            const float dx = ((sx + rng.Uniform()) / grid - 0.5f) * 1.5f;
+            const float dy = ((sy + rng.Uniform()) / grid - 0.5f) * 1.5f;
+            const float w = grid == 1 ? 1.0f : PixelFilterWeight(dx, dy);
+            const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
+            float a;
+            color += w * impl_->Trace(origin, dir, view, light, o, per_ray, &rng, &a);
+            alpha += w * a;
+            total += w;
+          }
+        }
+        image.SetRgb(x, y, color / total);
+        image.At(x, y, 3) = alpha / total;
+      }
+    }
+  });
+  return image;
+}
+
+}  // namespace relume

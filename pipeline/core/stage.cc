@@ -1,0 +1,201 @@
+#include "relume/stage.h"
+
+#include <sys/file.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include "relume/error.h"
+#include "relume/files.h"
+
+namespace relume {
+namespace {
+
+constexpr const char* kRecordName = "record.json";
+
+std::string HashInput(const fs::path& input) {
+  std::error_code ec;
+  if (fs::is_directory(input, ec)) {
+    if (fs::exists(input / kRecordName)) return Sha256File(input / kRecordName);
+    return Sha256Tree(input);
+  }
+  if (fs::is_regular_file(input, ec)) return Sha256File(input);
+  Fail("{}: input not found", input.string());
+}
+
+// One relume process writes to a workspace at a time; the lock dies with the process.
+int LockWorkspace(const fs::path& workspace) {
+  const fs::path lock = workspace / ".lock";
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) Fail("{}: cannot create the workspace lock (read-only workspace?)", lock.string());
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    Fail("{}: the workspace is in use by another relume process", workspace.string());
+  }
+  return fd;
+}
+
+int g_lock_fd = -1;
+
+}  // namespace
+
+void RecoverWorkspace(const fs::path& workspace) {
+  std::error_code ec;
+  if (!fs::is_directory(workspace, ec)) return;
+  for (const auto& entry : fs::directory_iterator(workspace)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() < 2 || name[0] != '.') continue;
+    const size_t staging = name.find(".staging-");
+    const size_t old = name.find(".old-");
+    if (staging != std::string::npos) {
+      fs::remove_all(entry.path(), ec);
+    } else if (old != std::string::npos) {
+      const fs::path final_dir = workspace / name.substr(1, old - 1);
+      if (!fs::exists(final_dir)) {
+        spdlog::warn("Restoring {} from an interrupted run", final_dir.string());
+        fs::rename(entry.path(), final_dir, ec);
+      } else {
+        fs::remove_all(entry.path(), ec);
+      }
+    }
+  }
+}
+
+StageRun::StageRun(fs::path workspace, std::string stage, Json parameters,
+                   std::vector<fs::path> inputs)
+    : workspace_(std::move(workspace)),
+      stage_(std::move(stage)),
+      parameters_(std::move(parameters)),
+      start_(std::chrono::steady_clock::now()) {
+  std::error_code ec;
+  fs::create_directories(workspace_, ec);
+  if (ec) Fail("{}: cannot create the workspace: {}", workspace_.string(), ec.message());
+  if (g_lock_fd < 0) g_lock_fd = LockWorkspace(workspace_);
+  RecoverWorkspace(workspace_);
+  input_hashes_ = Json::object();
+  for (const fs::path& input : inputs) input_hashes_[input.string()] = HashInput(input);
+  Json key_source = {{"stage", stage_}, {"version", RELUME_VERSION},
+                     {"parameters", parameters_}, {"inputs", Json::array()}};
+  // Inputs enter the key by content only, so moving a shoot folder keeps stages up to date.
+  for (const auto& [path, hash] : input_hashes_.items()) key_source["inputs"].push_back(hash);
+  key_ = Sha256Hex(key_source.dump());
+  staging_ = workspace_ / fmt::format(".{}.staging-{}", stage_, getpid());
+}
+
+StageRun::~StageRun() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
+}
+
+fs::path StageRun::FinalDir() const { return workspace_ / stage_; }
+
+bool StageRun::UpToDate() const {
+  const fs::path record = FinalDir() / kRecordName;
+  std::error_code ec;
+  if (!fs::exists(record, ec)) return false;
+  try {
+    const Json json = ReadJsonFile(record);
+    if (json.value("key", "") != key_) return false;
+    // The outputs must still be what the record says (nobody edited or truncated them).
+    for (const auto& [name, hash] : json.at("outputs").items()) {
+      if (!fs::exists(FinalDir() / name) || Sha256File(FinalDir() / name) != hash) return false;
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+void StageRun::Commit(const Json& summary) {
+  Json outputs = Json::object();
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::recursive_directory_iterator(staging_)) {
+    if (entry.is_regular_file()) files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& file : files) {
+    outputs[fs::relative(file, staging_).generic_string()] = Sha256File(file);
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  Json record = {{"stage", stage_},          {"relume_version", RELUME_VERSION},
+                 {"key", key_},              {"parameters", parameters_},
+                 {"inputs", input_hashes_},  {"outputs", outputs},
+                 {"seconds", seconds},       {"peak_memory_mib", PeakMemoryMiB()},
+                 {"summary", summary}};
+  WriteJsonFileAtomic(staging_ / kRecordName, record);
+
+  // Swap: old result aside, new one in, old one removed. RecoverWorkspace undoes a crash
+  // between the two renames.
+  const fs::path final_dir = FinalDir();
+  const fs::path old_dir = workspace_ / fmt::format(".{}.old-{}", stage_, getpid());
+  std::error_code ec;
+  if (fs::exists(final_dir)) {
+    fs::rename(final_dir, old_dir, ec);
+    if (ec) Fail("{}: cannot replace: {}", final_dir.string(), ec.message());
+  }
+  fs::rename(staging_, final_dir, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::rename(old_dir, final_dir, ignored);
+    Fail("{}: cannot move the new result into place: {}", final_dir.string(), ec.message());
+  }
+  committed_ = true;
+  fs::remove_all(old_dir, ec);
+  spdlog::info("{} done in {:.1f} s, peak memory {:.0f} MiB -> {}", stage_, seconds,
+               PeakMemoryMiB(), final_dir.string());
+}
+
+int StageMain(const std::string& stage, int argc, char** argv,
+              const std::function<void(CLI::App&)>& declare, const std::function<void()>& run) {
+  spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
+  CLI::App app{"relume " + stage + " stage"};
+  app.set_version_flag("--version", RELUME_VERSION);
+  declare(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::info("==== relume {} ====", stage);
+  try {
+    run();
+    return 0;
+  } catch (const Error& e) {
+    spdlog::error("{}: {}", stage, e.what());
+  } catch (const std::bad_alloc&) {
+    spdlog::error("{}: out of memory", stage);
+  } catch (const std::exception& e) {
+    spdlog::error("{}: unexpected error: {}", stage, e.what());
+  }
+  return 1;
+}
+
+Progress::Progress(std::string label, size_t total)
+    : label_(std::move(label)), total_(total), last_time_(std::chrono::steady_clock::now()) {}
+
+void Progress::Advance(size_t n) {
+  const size_t done = done_.fetch_add(n) + n;
+  const auto now = std::chrono::steady_clock::now();
+  std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+  if (!lock.owns_lock()) return;
+  const bool step = done * 10 / std::max<size_t>(total_, 1) != last_reported_ * 10 / std::max<size_t>(total_, 1);
+  if ((step || now - last_time_ > std::chrono::seconds(2)) && done < total_) {
+    spdlog::info("[{}/{}] {}", done, total_, label_);
+    last_reported_ = done;
+    last_time_ = now;
+  }
+}
+
+void Progress::Done() { spdlog::info("[{}/{}] {}", total_, total_, label_); }
+
+double PeakMemoryMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.0;
+}
+
+}  // namespace relume

@@ -1,0 +1,265 @@
+#include "relume/texel_samples.h"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "relume/error.h"
+#include "relume/files.h"
+
+namespace relume {
+namespace {
+
+// Barycentrics (w0, w1, w2) of p in the 2D triangle (a, b, c); false when degenerate.
+bool Barycentric2D(glm::vec2 p, glm::vec2 a, glm::vec2 b, glm::vec2 c, glm::vec3* w) {
+  const glm::vec2 v0 = b - a, v1 = c - a, v2 = p - a;
+  const float den = v0.x * v1.y - v1.x * v0.y;
+  if (std::abs(den) < 1e-12f) return false;
+  const float u = (v2.x * v1.y - v1.x * v2.y) / den;
+  const float v = (v0.x * v2.y - v2.x * v0.y) / den;
+  *w = {1.0f - u - v, u, v};
+  return true;
+}
+
+// Closest point of triangle (a, b, c) to p, as barycentrics.
+glm::vec3 ClosestBarycentric(glm::vec2 p, glm::vec2 a, glm::vec2 b, glm::vec2 c) {
+  glm::vec3 w;
+  if (Barycentric2D(p, a, b, c, &w) && w.x >= 0 && w.y >= 0 && w.z >= 0) return w;
+  const glm::vec2 corners[3] = {a, b, c};
+  float best = std::numeric_limits<float>::max();
+  glm::vec3 best_w(1, 0, 0);
+  for (int e = 0; e < 3; ++e) {
+    const glm::vec2 s = corners[e], d = corners[(e + 1) % 3] - s;
+    const float len2 = glm::dot(d, d);
+    const float t = len2 > 0 ? glm::clamp(glm::dot(p - s, d) / len2, 0.0f, 1.0f) : 0.0f;
+    const float dist = glm::length(p - (s + t * d));
+    if (dist < best) {
+      best = dist;
+      best_w = glm::vec3(0.0f);
+      best_w[e] = 1.0f - t;
+      best_w[(e + 1) % 3] = t;
+    }
+  }
+  return best_w;
+}
+
+template <typename T>
+void Append(std::vector<uint8_t>* out, const T* data, size_t count) {
+  const auto* p = reinterpret_cast<const uint8_t*>(data);
+  out->insert(out->end(), p, p + sizeof(T) * count);
+}
+
+// Bounds-checked reader over a whole file's bytes.
+class ByteReader {
+ public:
+  ByteReader(std::vector<uint8_t> bytes, std::string file)
+      : bytes_(std::move(bytes)), file_(std::move(file)) {}
+  template <typename T>
+  void Read(T* out, size_t count) {
+    const size_t need = sizeof(T) * count;
+    if (count > bytes_.size() || need > bytes_.size() - offset_) {
+      Fail("{}: truncated (needs {} more bytes at offset {})", file_, need, offset_);
+    }
+    std::memcpy(out, bytes_.data() + offset_, need);
+    offset_ += need;
+  }
+  void ExpectEnd() const {
+    if (offset_ != bytes_.size()) Fail("{}: {} unexpected trailing bytes", file_, bytes_.size() - offset_);
+  }
+  const std::string& file() const { return file_; }
+  size_t Remaining() const { return bytes_.size() - offset_; }
+
+ private:
+  std::vector<uint8_t> bytes_;
+  std::string file_;
+  size_t offset_ = 0;
+};
+
+constexpr char kAtlasMagic[8] = {'R', 'L', 'A', 'T', 'L', 'A', 'S', '1'};
+constexpr char kStackMagic[8] = {'R', 'L', 'S', 'A', 'M', 'P', 'L', '1'};
+constexpr int kMaxResolution = 16384;
+
+void ReadMagic(ByteReader* reader, const char (&magic)[8], const char* what) {
+  char found[8];
+  reader->Read(found, 8);
+  if (std::memcmp(found, magic, 8) != 0) Fail("{}: not a relume {} file", reader->file(), what);
+}
+
+}  // namespace
+
+int TexelAtlas::Lookup(int x, int y) const {
+  if (x < 0 || y < 0 || x >= resolution || y >= resolution) return -1;
+  return index_of_texel[size_t(y) * resolution + x];
+}
+
+TexelAtlas RasterizeAtlas(const Mesh& mesh, int resolution) {
+  if (!mesh.HasUVs()) Fail("the mesh has no UV coordinates to build a texel atlas on");
+  if (resolution < 8 || resolution > kMaxResolution) {
+    Fail("atlas resolution {} is out of range [8, {}]", resolution, kMaxResolution);
+  }
+  const size_t n = size_t(resolution) * resolution;
+  std::vector<int32_t> face_of(n, -1);
+  std::vector<glm::vec3> bary(n);
+  std::vector<float> gutter_distance(n, std::numeric_limits<float>::max());
+  std::vector<uint8_t> inside(n, 0);
+
+  // Pass 0 assigns texels whose centre lies inside a face; pass 1 fills the one-texel gutter
+  // around each chart with the chart's closest point.
+  for (int pass = 0; pass < 2; ++pass) {
+    const float grow = pass == 0 ? 0.0f : 1.5f;
+    for (size_t f = 0; f < mesh.FaceCount(); ++f) {
+      const glm::vec2 a = UvToTexel(mesh.corner_uvs[3 * f], resolution);
+      const glm::vec2 b = UvToTexel(mesh.corner_uvs[3 * f + 1], resolution);
+      const glm::vec2 c = UvToTexel(mesh.corner_uvs[3 * f + 2], resolution);
+      const glm::vec2 lo = glm::min(a, glm::min(b, c)) - grow;
+      const glm::vec2 hi = glm::max(a, glm::max(b, c)) + grow;
+      const int x0 = std::max(0, int(std::floor(lo.x))), y0 = std::max(0, int(std::floor(lo.y)));
+      const int x1 = std::min(resolution - 1, int(std::ceil(hi.x)));
+      const int y1 = std::min(resolution - 1, int(std::ceil(hi.y)));
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const size_t t = size_t(y) * resolution + x;
+          const glm::vec2 p(x + 0.5f, y + 0.5f);
+          if (pass == 0) {
+            glm::vec3 w;
+            if (face_of[t] < 0 && Barycentric2D(p, a, b, c, &w) && w.x >= -1e-6f &&
+                w.y >= -1e-6f && w.z >= -1e-6f) {
+              face_of[t] = int32_t(f);
+              bary[t] = w;
+              inside[t] = 1;
+            }
+          } else if (!inside[t]) {
+            const glm::vec3 w = ClosestBarycentric(p, a, b, c);
+            const float d = glm::length(p - (w.x * a + w.y * b + w.z * c));
+            if (d < 1.5f && d < gutter_distance[t]) {
+              gutter_distance[t] = d;
+              face_of[t] = int32_t(f);
+              bary[t] = w;
+            }
+          }
+        }
+      }
+    }
+  }
+
+  TexelAtlas atlas;
+  atlas.resolution = resolution;
+  atlas.index_of_texel.assign(n, -1);
+  for (size_t t = 0; t < n; ++t) {
+    if (face_of[t] < 0) continue;
+    atlas.index_of_texel[t] = int32_t(atlas.positions.size());
+    atlas.texel_of_index.push_back(uint32_t(t));
+    const float u = bary[t].y, v = bary[t].z;
+    atlas.positions.push_back(mesh.PositionAt(face_of[t], u, v));
+    atlas.normals.push_back(mesh.NormalAt(face_of[t], u, v));
+    atlas.inside.push_back(inside[t]);
+  }
+  if (atlas.Count() == 0) Fail("the mesh's UVs cover no texel at resolution {}", resolution);
+  return atlas;
+}
+
+void WriteAtlas(const std::filesystem::path& path, const TexelAtlas& atlas) {
+  std::vector<uint8_t> out;
+  Append(&out, kAtlasMagic, 8);
+  const uint32_t resolution = uint32_t(atlas.resolution);
+  const uint64_t count = atlas.Count();
+  Append(&out, &resolution, 1);
+  Append(&out, &count, 1);
+  Append(&out, atlas.texel_of_index.data(), count);
+  Append(&out, atlas.positions.data(), count);
+  Append(&out, atlas.normals.data(), count);
+  Append(&out, atlas.inside.data(), count);
+  WriteFileAtomic(path, out.data(), out.size());
+}
+
+TexelAtlas ReadAtlas(const std::filesystem::path& path) {
+  ByteReader reader(ReadBinaryFile(path), path.string());
+  ReadMagic(&reader, kAtlasMagic, "texel atlas");
+  uint32_t resolution = 0;
+  uint64_t count = 0;
+  reader.Read(&resolution, 1);
+  reader.Read(&count, 1);
+  if (resolution < 1 || resolution > uint32_t(kMaxResolution) ||
+      count > uint64_t(resolution) * resolution) {
+    Fail("{}: implausible atlas header (resolution {}, {} texels)", path.string(), resolution,
+         count);
+  }
+  if (count * (sizeof(uint32_t) + 2 * sizeof(glm::vec3) + 1) != reader.Remaining()) {
+    Fail("{}: size does not match its header ({} texels)", path.string(), count);
+  }
+  TexelAtlas atlas;
+  atlas.resolution = int(resolution);
+  atlas.texel_of_index.resize(count);
+  atlas.positions.resize(count);
+  atlas.normals.resize(count);
+  atlas.inside.resize(count);
+  reader.Read(atlas.texel_of_index.data(), count);
+  reader.Read(atlas.positions.data(), count);
+  reader.Read(atlas.normals.data(), count);
+  reader.Read(atlas.inside.data(), count);
+  reader.ExpectEnd();
+  atlas.index_of_texel.assign(size_t(resolution) * resolution, -1);
+  for (size_t i = 0; i < count; ++i) {
+    const uint32_t t = atlas.texel_of_index[i];
+    if (t >= atlas.index_of_texel.size() || atlas.index_of_texel[t] >= 0) {
+      Fail("{}: texel index {} is out of range or repeated", path.string(), t);
+    }
+    if (!std::isfinite(atlas.positions[i].x + atlas.positions[i].y + atlas.positions[i].z +
+                       atlas.normals[i].x + atlas.normals[i].y + atlas.normals[i].z)) {
+      Fail("{}: texel {} holds a non-finite position or normal", path.string(), i);
+    }
+    atlas.index_of_texel[t] = int32_t(i);
+  }
+  return atlas;
+}
+
+void WriteSampleStack(const std::filesystem::path& path, const SampleStack& stack) {
+  std::vector<uint8_t> out;
+  out.reserve(32 + stack.offsets.size() * 8 + stack.obs.size() * sizeof(Observation));
+  Append(&out, kStackMagic, 8);
+  const uint64_t texels = stack.TexelCount(), count = stack.obs.size();
+  Append(&out, &texels, 1);
+  Append(&out, &count, 1);
+  Append(&out, stack.offsets.data(), stack.offsets.size());
+  Append(&out, stack.obs.data(), count);
+  WriteFileAtomic(path, out.data(), out.size());
+}
+
+SampleStack ReadSampleStack(const std::filesystem::path& path, size_t expected_texels,
+                            uint32_t photo_count) {
+  static_assert(sizeof(Observation) == 16, "Observation is stored as 16 bytes");
+  ByteReader reader(ReadBinaryFile(path), path.string());
+  ReadMagic(&reader, kStackMagic, "sample stack");
+  uint64_t texels = 0, count = 0;
+  reader.Read(&texels, 1);
+  reader.Read(&count, 1);
+  if (texels != expected_texels) {
+    Fail("{}: holds {} texels, the atlas has {}", path.string(), texels, expected_texels);
+  }
+  if (count > reader.Remaining() ||
+      (texels + 1) * sizeof(uint64_t) + count * sizeof(Observation) != reader.Remaining()) {
+    Fail("{}: size does not match its header ({} texels, {} samples)", path.string(), texels,
+         count);
+  }
+  SampleStack stack;
+  stack.offsets.resize(texels + 1);
+  reader.Read(stack.offsets.data(), stack.offsets.size());
+  if (stack.offsets.front() != 0 || stack.offsets.back() != count) {
+    Fail("{}: offsets do not match the sample count", path.string());
+  }
+  for (size_t i = 1; i < stack.offsets.size(); ++i) {
+    if (stack.offsets[i] < stack.offsets[i - 1]) Fail("{}: offsets decrease", path.string());
+  }
+  stack.obs.resize(count);
+  reader.Read(stack.obs.data(), count);
+  reader.ExpectEnd();
+  for (const Observation& o : stack.obs) {
+    if (o.photo >= photo_count) Fail("{}: photo index {} out of range", path.string(), o.photo);
+    if (!std::isfinite(o.radiance.x + o.radiance.y + o.radiance.z)) {
+      Fail("{}: non-finite sample", path.string());
+    }
+  }
+  return stack;
+}
+
+}  // namespace relume

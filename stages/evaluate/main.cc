@@ -1,0 +1,88 @@
+// relume_evaluate: renders every view x light of a synthetic shoot's truth/eval/ and measures
+// them against the path-traced truth inside the object mask (PSNR-L, PSNR-H, SSIM); with the
+// truth maps present, also the fitted maps against them. Writes DIR/<view>_<light>.exr and
+// DIR/metrics.json.
+#include <map>
+
+#include <spdlog/spdlog.h>
+
+#include "relume/bundle.h"
+#include "relume/error.h"
+#include "relume/files.h"
+#include "relume/light.h"
+#include "relume/map_comparison.h"
+#include "relume/metrics.h"
+#include "relume/relight_job.h"
+#include "relume/stage.h"
+
+int main(int argc, char** argv) {
+  std::string bundle_dir, truth_dir, out_dir;
+  relume::RenderFlags flags;
+  return relume::StageMain("evaluate", argc, argv, [&](CLI::App& app) {
+    app.add_option("--bundle", bundle_dir, "Bundle folder")->required();
+    app.add_option("--truth", truth_dir, "A synthetic shoot's truth/ folder")->required();
+    app.add_option("--out", out_dir, "Output folder")->required();
+    flags.Declare(app);
+  }, [&] {
+    const relume::RenderOptions options = flags.Resolve();
+    const relume::fs::path truth(truth_dir), out(out_dir);
+    const relume::Bundle bundle = relume::ReadBundle(bundle_dir);
+    const relume::CameraSet views = relume::ReadCamerasJson(truth / "eval" / "cameras.json");
+    const std::vector<relume::Light> lights = relume::ReadLights(truth / "eval" / "lights.json");
+    relume::fs::create_directories(out);
+    const relume::Renderer renderer(bundle);
+
+    relume::Json images = relume::Json::array();
+    std::map<std::string, std::vector<relume::ImageMetrics>> by_type;
+    size_t done = 0;
+    for (const relume::Camera& view : views.cameras) {
+      // The object mask is the alpha of this view's flash render (transparent background).
+      const relume::Image flash_truth =
+          relume::ReadImage(truth / "eval" / (view.image_name + "_flash.exr"), true);
+      const std::vector<uint8_t> mask = relume::MaskFromAlpha(flash_truth);
+      for (const relume::Light& light : lights) {
+        const std::string stem = view.image_name + "_" + light.name;
+        spdlog::info("[{}/{}] {} ({}, {})", ++done, views.cameras.size() * lights.size(), stem,
+                     relume::LightTypeName(light.type), flags.method);
+        const relume::Image truth_image =
+            relume::ReadImage(truth / "eval" / (stem + ".exr"), true);
+        const relume::Image rendered = renderer.Render(view, light, options);
+        if (rendered.width != truth_image.width || rendered.height != truth_image.height) {
+          relume::Fail("{}: truth is {}x{} but the eval camera is {}x{}", stem,
+                       truth_image.width, truth_image.height, rendered.width, rendered.height);
+        }
+        relume::WriteImage(out / (stem + ".exr"), rendered);
+        const relume::ImageMetrics m = relume::CompareImages(rendered, truth_image, mask);
+        by_type[relume::LightTypeName(light.type)].push_back(m);
+        spdlog::info("    PSNR-L {:.2f} dB, PSNR-H {:.2f} dB, SSIM {:.4f}", m.psnr_l, m.psnr_h,
+                     m.ssim);
+        images.push_back({{"view", view.image_name}, {"light", light.name},
+                          {"type", relume::LightTypeName(light.type)}, {"psnr_l", m.psnr_l},
+                          {"psnr_h", m.psnr_h}, {"ssim", m.ssim}, {"pixels", m.pixels}});
+      }
+    }
+    relume::Json means = relume::Json::object();
+    for (const auto& [type, list] : by_type) {
+      double l = 0, h = 0, s = 0;
+      for (const relume::ImageMetrics& m : list) {
+        l += m.psnr_l;
+        h += m.psnr_h;
+        s += m.ssim;
+      }
+      const double n = double(list.size());
+      means[type] = {{"psnr_l", l / n}, {"psnr_h", h / n}, {"ssim", s / n}, {"images", list.size()}};
+      spdlog::info("mean over {:<12} PSNR-L {:.2f} dB  PSNR-H {:.2f} dB  SSIM {:.4f}", type,
+                   l / n, h / n, s / n);
+    }
+    relume::Json metrics = {{"method", flags.method}, {"render_options", flags.ToJson()},
+                            {"bundle", bundle_dir}, {"truth", truth_dir},
+                            {"mask", "alpha >= 0.5 of <view>_flash.exr"},
+                            {"images", images}, {"means_by_light_type", means}};
+    if (relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
+      metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps");
+      spdlog::info("maps: {}", metrics["maps"].dump());
+    }
+    relume::WriteJsonFileAtomic(out / "metrics.json", metrics);
+    spdlog::info("wrote {}", (out / "metrics.json").string());
+  });
+}

@@ -1,0 +1,61 @@
+// relume_fit: per-texel Levenberg–Marquardt of diffuse albedo, F0 and GGX alpha (METHOD §2),
+// with an error and a confidence map. Writes WS/fit/maps/*.exr.
+#include <spdlog/spdlog.h>
+
+#include "relume/fitting.h"
+#include "relume/shoot.h"
+#include "relume/stage.h"
+
+int main(int argc, char** argv) {
+  std::string shoot_dir, workspace;
+  relume::FitOptions options;
+  bool force = false, no_smith = false;
+  return relume::StageMain("fit", argc, argv, [&](CLI::App& app) {
+    app.add_option("shoot", shoot_dir, "Shoot folder")->required();
+    app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
+    app.add_option("--iterations", options.max_iterations, "LM iterations per texel")
+        ->capture_default_str();
+    app.add_option("--min-samples", options.min_samples, "Samples needed to fit a texel")
+        ->capture_default_str();
+    app.add_flag("--no-smith", no_smith, "Leave Smith shadowing-masking out of the model");
+    app.add_flag("--force", force, "Rerun even when up to date");
+  }, [&] {
+    options.smith_g = !no_smith;
+    options.Check();
+    const relume::fs::path ws(workspace);
+    const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
+    const relume::Json params = {{"iterations", options.max_iterations},
+                                 {"min_samples", options.min_samples},
+                                 {"smith_g", options.smith_g}};
+    relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
+    if (!force && run.UpToDate()) {
+      spdlog::info("fit is up to date; skipping (use --force to rerun)");
+      return;
+    }
+    const relume::FlashCalibration flash = relume::ReadFlashCalibration(shoot_json);
+    const relume::CameraSet cameras = relume::ReadCamerasJson(ws / "separate" / "cameras.json");
+    const relume::TexelAtlas atlas = relume::ReadAtlas(ws / "separate" / "atlas.bin");
+    const relume::SampleStack samples = relume::ReadSampleStack(
+        ws / "separate" / "samples.bin", atlas.Count(), uint32_t(cameras.cameras.size()));
+    const relume::Image diffuse =
+        relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
+    relume::FitSummary summary;
+    const relume::MaterialMaps maps =
+        relume::FitMaterials(atlas, samples, relume::PhotoGeometries(cameras, flash),
+                             flash.intensity, diffuse, options, &summary);
+    spdlog::info("{} of {} texels fitted in {:.1f} s ({:.0f} texels/s), mean relative RMS {:.3f}",
+                 summary.fitted, summary.texels, summary.seconds,
+                 summary.texels / std::max(summary.seconds, 1e-9), summary.mean_rms_error);
+    const relume::fs::path maps_dir = run.Output() / "maps";
+    relume::fs::create_directories(maps_dir);
+    relume::WriteImage(maps_dir / "diffuse_albedo.exr", maps.diffuse_albedo, true);
+    relume::WriteImage(maps_dir / "specular_f0.exr", maps.specular_f0, true);
+    relume::WriteImage(maps_dir / "ggx_alpha.exr", maps.ggx_alpha, true);
+    relume::WriteImage(maps_dir / "normal.exr", maps.normal, true);
+    relume::WriteImage(maps_dir / "fit_error.exr", maps.fit_error, true);
+    relume::WriteImage(maps_dir / "confidence.exr", maps.confidence, true);
+    run.Commit({{"texels", summary.texels}, {"fitted", summary.fitted},
+                {"mean_rms_error", summary.mean_rms_error},
+                {"texels_per_second", summary.texels / std::max(summary.seconds, 1e-9)}});
+  });
+}

@@ -1,0 +1,173 @@
+#include "relume/colmap_sfm.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "relume/error.h"
+#include "test_paths.h"
+
+namespace relume {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool InPath(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "";
+  for (size_t start = 0; start <= dirs.size();) {
+    size_t end = std::min(dirs.find(':', start), dirs.size());
+    if (::access((fs::path(dirs.substr(start, end - start)) / program).c_str(), X_OK) == 0) {
+      return true;
+    }
+    start = end + 1;
+  }
+  return false;
+}
+
+// A folder with two (empty) photos: enough for the steps before COLMAP reads them.
+ColmapSfmOptions TwoPhotoOptions(const std::string& name) {
+  const fs::path dir = testing::TempDir("sfm-" + name);
+  fs::create_directories(dir / "images");
+  std::ofstream(dir / "images" / "a.jpg") << "x";
+  std::ofstream(dir / "images" / "b.JPG") << "x";
+  ColmapSfmOptions o;
+  o.images_dir = dir / "images";
+  o.work_dir = dir / "work";
+  return o;
+}
+
+std::string ErrorOf(const ColmapSfmOptions& o) {
+  try {
+    RunColmapSfm(o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an error";
+  return {};
+}
+
+TEST(ColmapSfm, MissingProgramIsAClearError) {
+  ColmapSfmOptions o = TwoPhotoOptions("missing");
+  o.colmap = "relume-no-such-colmap";
+  EXPECT_NE(ErrorOf(o).find("relume-no-such-colmap not found in PATH"), std::string::npos);
+  o.colmap = "/nonexistent/colmap";
+  EXPECT_NE(ErrorOf(o).find("/nonexistent/colmap"), std::string::npos);
+}
+
+TEST(ColmapSfm, OptionsAreChecked) {
+  ColmapSfmOptions o = TwoPhotoOptions("options");
+  o.matcher = "vocab";
+  EXPECT_THROW(o.Check(), Error);
+  o.matcher = "auto";
+  o.camera_model = "OPENCV_FISHEYE";
+  EXPECT_THROW(o.Check(), Error);
+  o.camera_model = "OPENCV";
+  o.images_dir = "/nonexistent";
+  EXPECT_THROW(o.Check(), Error);
+}
+
+// A stand-in that claims to be COLMAP 3.13 (new option names) and fails feature extraction.
+TEST(ColmapSfm, FailureReportsCommandExitCodeAndLog) {
+  ColmapSfmOptions o = TwoPhotoOptions("fake");
+  const fs::path fake = o.work_dir.parent_path() / "fake_colmap";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "if [ \"$1\" = help ]; then echo 'COLMAP 3.13.0 -- fake'; exit 0; fi\n"
+                         "if [ \"$2\" = -h ]; then\n"
+                         "  echo '  --FeatureExtraction.use_gpu arg (=1)'\n"
+                         "  echo '  --FeatureExtraction.num_threads arg (=-1)'\n"
+                         "  exit 0\n"
+                         "fi\n"
+                         "echo \"fake colmap got: $*\"\n"
+                         "echo 'something broke' >&2\n"
+                         "exit 3\n";
+  ::chmod(fake.c_str(), 0755);
+  o.colmap = fake.string();
+  const std::string what = ErrorOf(o);
+  EXPECT_NE(what.find("feature extraction"), std::string::npos) << what;
+  EXPECT_NE(what.find("exit code 3"), std::string::npos) << what;
+  EXPECT_NE(what.find("something broke"), std::string::npos) << what;
+  EXPECT_NE(what.find("--FeatureExtraction.use_gpu 0"), std::string::npos) << what;
+  EXPECT_EQ(what.find("SiftExtraction"), std::string::npos) << what;
+  std::ifstream log(o.work_dir / "colmap.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("fake colmap got: feature_extractor"), std::string::npos) << text;
+}
+
+// Eight photos of the real shoot beside the checkout (textured bronze, in capture order, so
+// neighbours overlap), else of the sample shoot.
+std::vector<fs::path> PhotoFolders() {
+  std::vector<fs::path> folders;
+  if (const fs::path rodin = testing::SharedDataset("rodin"); !rodin.empty()) {
+    folders.push_back(rodin / "images");
+  }
+  folders.push_back(testing::SampleShoot() / "shoot" / "images");
+  return folders;
+}
+
+TEST(ColmapSfm, RunsColmapOnEightPhotos) {
+  if (!InPath("colmap")) GTEST_SKIP() << "colmap is not installed";
+  ColmapSfmOptions o;
+  for (const auto& folder : PhotoFolders()) {
+    if (!fs::is_directory(folder)) continue;
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(folder)) {
+      if (e.path().extension() == ".jpg") names.push_back(e.path().filename().string());
+    }
+    if (names.size() < 8) continue;
+    std::sort(names.begin(), names.end());
+    names.resize(8);
+    o.images_dir = folder;
+    o.image_names = names;
+    break;
+  }
+  if (o.images_dir.empty()) GTEST_SKIP() << "no sample photos";
+  o.work_dir = testing::TempDir("sfm-real");
+  o.max_image_size = 800;
+  o.max_num_features = 2000;
+  o.num_threads = 2;
+  o.min_model_size = 3;  // eight photos of a real shoot may split, as the whole shoot does
+  const ColmapSfmResult r = RunColmapSfm(o);
+  EXPECT_EQ(r.registered.size() + r.dropped.size(), 8u);
+  EXPECT_GE(r.registered.size(), 3u);
+  EXPECT_GE(r.num_models, 1);
+  EXPECT_FALSE(r.colmap_version.empty());
+  EXPECT_GT(r.model.points.size(), 50u);
+  ASSERT_EQ(r.model.cameras.cameras.size(), r.registered.size());
+  for (const Camera& cam : r.model.cameras.cameras) {
+    EXPECT_GT(cam.intrinsics.fx, 0);
+    EXPECT_NEAR(glm::determinant(cam.R), 1, 1e-9);
+  }
+  EXPECT_TRUE(fs::exists(o.work_dir / "colmap.log"));
+
+  // What WriteColmapTextModel writes, COLMAP itself reads (and its binary output reads back).
+  const fs::path text = o.work_dir / "text";
+  const fs::path binary = o.work_dir / "binary";
+  WriteColmapTextModel(text, r.model);
+  fs::create_directories(binary);
+  const std::string convert = "colmap model_converter --input_path '" + text.string() +
+                              "' --output_path '" + binary.string() +
+                              "' --output_type BIN > /dev/null 2>&1";
+  ASSERT_EQ(std::system(convert.c_str()), 0);
+  const ColmapModel back = ReadColmapModel(binary);
+  ASSERT_EQ(back.cameras.cameras.size(), r.model.cameras.cameras.size());
+  for (size_t i = 0; i < back.cameras.cameras.size(); ++i) {
+    const Camera& a = back.cameras.cameras[i];
+    const Camera& b = r.model.cameras.cameras[i];
+    EXPECT_EQ(a.image_name, b.image_name);
+    EXPECT_NEAR(glm::length(a.t - b.t), 0, 1e-9);
+    EXPECT_NEAR(a.intrinsics.fx, b.intrinsics.fx, 1e-9);
+  }
+  EXPECT_EQ(back.points.size(), r.model.points.size());
+}
+
+}  // namespace
+}  // namespace relume
