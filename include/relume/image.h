@@ -25,6 +25,8 @@ struct Image {
   // Bilinear lookup at a continuous pixel position (pixel centres at +0.5), clamped to edges.
   glm::vec3 BilinearRgb(double x, double y) const;
   float Bilinear(double x, double y, int c) const;
+  // Catmull–Rom bicubic lookup: sharper than bilinear, for resampling photos onto texels.
+  glm::vec3 CubicRgb(double x, double y) const;
 };
 
 float SrgbToLinear(float v);

@@ -14,4 +14,8 @@ namespace relume {
 Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
                           int min_photos = 3);
 
+// The truth maps resampled onto the bundle's atlas (the fitted normal and error maps are kept),
+// so `evaluate --maps truth` separates the fit's error from the renderer's.
+MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps);
+
 }  // namespace relume

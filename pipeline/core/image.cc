@@ -215,6 +215,33 @@ glm::vec3 Image::BilinearRgb(double x, double y) const {
   return sum;
 }
 
+glm::vec3 Image::CubicRgb(double x, double y) const {
+  if (Empty()) return glm::vec3(0.0f);
+  const double fx = x - 0.5, fy = y - 0.5;
+  const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+  const float tx = float(fx - x0), ty = float(fy - y0);
+  auto weights = [](float t, float w[4]) {  // Catmull–Rom (a = -0.5)
+    const float t2 = t * t, t3 = t2 * t;
+    w[0] = -0.5f * t3 + t2 - 0.5f * t;
+    w[1] = 1.5f * t3 - 2.5f * t2 + 1.0f;
+    w[2] = -1.5f * t3 + 2.0f * t2 + 0.5f * t;
+    w[3] = 0.5f * t3 - 0.5f * t2;
+  };
+  float wx[4], wy[4];
+  weights(tx, wx);
+  weights(ty, wy);
+  glm::vec3 sum(0.0f);
+  for (int j = 0; j < 4; ++j) {
+    const int py = std::clamp(y0 - 1 + j, 0, height - 1);
+    for (int i = 0; i < 4; ++i) {
+      const int px = std::clamp(x0 - 1 + i, 0, width - 1);
+      const float* p = &pixels[(size_t(py) * width + px) * channels];
+      sum += wx[i] * wy[j] * (channels >= 3 ? glm::vec3(p[0], p[1], p[2]) : glm::vec3(p[0]));
+    }
+  }
+  return sum;
+}
+
 float SrgbToLinear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }

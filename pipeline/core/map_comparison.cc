@@ -15,7 +15,29 @@ double Median(std::vector<double> values) {
   return values[mid];
 }
 
+// The same UV in another map's pixels (both have row 0 = v 1).
+glm::vec2 TexelInMap(int x, int y, int resolution, const Image& map) {
+  return glm::vec2((x + 0.5) / resolution * map.width, (y + 0.5) / resolution * map.height);
+}
+
 }  // namespace
+
+MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps) {
+  const Image diffuse = ReadImage(truth_maps / "diffuse_albedo.exr", true);
+  const Image f0 = ReadImage(truth_maps / "specular_f0.exr", true);
+  const Image alpha = ReadImage(truth_maps / "ggx_alpha.exr", true);
+  MaterialMaps maps = bundle.maps;
+  const int res = bundle.atlas.resolution;
+  for (uint32_t texel : bundle.atlas.texel_of_index) {
+    const int x = int(texel % res), y = int(texel / res);
+    const glm::vec2 pd = TexelInMap(x, y, res, diffuse), pf = TexelInMap(x, y, res, f0);
+    const glm::vec2 pa = TexelInMap(x, y, res, alpha);
+    maps.diffuse_albedo.SetRgb(x, y, diffuse.BilinearRgb(pd.x, pd.y));
+    maps.specular_f0.SetRgb(x, y, f0.BilinearRgb(pf.x, pf.y));
+    maps.ggx_alpha.At(x, y, 0) = alpha.Bilinear(pa.x, pa.y, 0);
+  }
+  return maps;
+}
 
 Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
                           int min_photos) {
@@ -32,10 +54,7 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
     const uint32_t texel = atlas.texel_of_index[t];
     const int x = int(texel % res), y = int(texel / res);
-    // The same UV in the truth maps' pixels (both have row 0 = v 1).
-    auto at = [&](const Image& image) {
-      return glm::vec2((x + 0.5) / res * image.width, (y + 0.5) / res * image.height);
-    };
+    auto at = [&](const Image& image) { return TexelInMap(x, y, res, image); };
     const glm::vec2 pd = at(diffuse), pf = at(f0), pa = at(alpha), pm = at(metallic);
     const glm::vec3 true_diffuse = diffuse.BilinearRgb(pd.x, pd.y);
     const glm::vec3 fit_diffuse = bundle.maps.diffuse_albedo.Rgb(x, y);

@@ -10,6 +10,9 @@ void RenderFlags::Declare(CLI::App& app) {
   app.add_option("--env-samples", options.environment_samples,
                  "Light samples per pixel for environment and area lights")
       ->capture_default_str();
+  app.add_option("--irradiance-samples", options.irradiance_samples,
+                 "Visibility rays per texel for the diffuse term of environment and area lights")
+      ->capture_default_str();
   app.add_option("--ibr-exponent", options.ibr_exponent, "Halfway-vector blending exponent")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "Random seed")->capture_default_str();
@@ -28,7 +31,8 @@ RenderOptions RenderFlags::Resolve() const {
 Json RenderFlags::ToJson() const {
   const RenderOptions o = Resolve();
   return {{"method", method},           {"pixel_samples", o.pixel_samples},
-          {"env_samples", o.environment_samples}, {"ibr_exponent", o.ibr_exponent},
+          {"env_samples", o.environment_samples},
+          {"irradiance_samples", o.irradiance_samples}, {"ibr_exponent", o.ibr_exponent},
           {"shadows", o.shadows},       {"fresnel", o.terms.fresnel},
           {"seed", o.seed}};
 }

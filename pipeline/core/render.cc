@@ -5,7 +5,12 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <map>
+#include <mutex>
+
 #include "relume/error.h"
+#include "relume/irradiance_cache.h"
+#include "relume/sampling.h"
 #include "relume/separation.h"
 
 namespace relume {
@@ -22,6 +27,9 @@ const char* RenderMethodName(RenderMethod method) {
 
 void RenderOptions::Check() const {
   if (pixel_samples < 1 || pixel_samples > 256) Fail("--pixel-samples must be in [1, 256]");
+  if (irradiance_samples < 1 || irradiance_samples > 65536) {
+    Fail("--irradiance-samples must be in [1, 65536]");
+  }
   if (environment_samples < 1 || environment_samples > 65536) {
     Fail("--env-samples must be in [1, 65536]");
   }
@@ -32,23 +40,7 @@ namespace {
 
 constexpr glm::vec3 kLuminance(0.2126f, 0.7152f, 0.0722f);
 
-// Small counter-based generator: the same pixel gets the same numbers on any thread count.
-class Random {
- public:
-  Random(uint64_t seed, uint64_t stream) : state_(seed * 0x9E3779B97F4A7C15ull + stream) {
-    Next();
-  }
-  float Uniform() { return float(Next() >> 40) * (1.0f / 16777216.0f); }
-
- private:
-  uint64_t Next() {  // splitmix64
-    uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  uint64_t state_;
-};
+using Random = SampleSequence;
 
 // Blackman–Harris weight over a 1.5 px wide pixel filter (Cycles' default), d in pixels.
 float PixelFilterWeight(float dx, float dy) {
@@ -112,6 +104,9 @@ struct Renderer::Impl {
   const Bundle& bundle;
   RayScene scene;
   std::vector<PhotoGeometry> photos;
+
+  mutable std::mutex cache_mutex;
+  mutable std::map<std::string, std::unique_ptr<IrradianceCache>> caches;
 
   explicit Impl(const Bundle& b)
       : bundle(b), scene(b.mesh), photos(PhotoGeometries(b.cameras, b.flash)) {}
@@ -188,73 +183,99 @@ struct Renderer::Impl {
                          m / (4.0f * n_dot_l * std::max(n_dot_v, 0.05f)));
   }
 
+  // Shadowed irradiance at the surface point, from the per-texel cache (diffuse term).
+  static glm::vec3 CachedIrradiance(const IrradianceCache& cache, const TexelFootprint& fp) {
+    glm::vec3 e(0.0f);
+    for (int k = 0; k < fp.count; ++k) e += fp.weight[k] * cache.At(fp.index[k]);
+    return e;
+  }
+
+  // Where direction l from x meets the one-sided rectangle, as (hit, offsets along u and w
+  // in half-sizes); the light emits along its normal.
+  static bool HitRectangle(const Light& light, const glm::vec3& x, const glm::vec3& l,
+                           float* distance, float* edge) {
+    const glm::vec3 c(light.center), ln(light.normal), u(light.u_axis);
+    const float denom = -glm::dot(l, ln);
+    if (denom <= 1e-6f) return false;
+    const float t = glm::dot(x - c, ln) / denom;
+    if (t <= 0) return false;
+    const glm::vec3 p = x + t * l - c;
+    const float eu = std::abs(glm::dot(p, u)) / (0.5f * float(light.size.x));
+    const float ew = std::abs(glm::dot(p, glm::cross(ln, u))) / (0.5f * float(light.size.y));
+    *distance = t;
+    *edge = std::max(eu, ew);
+    return true;
+  }
+
   glm::vec3 ShadeArea(const SurfacePoint& s, const TexelFootprint& fp, const Light& light,
-                      int samples, Random* rng, const RenderOptions& o) const {
+                      const IrradianceCache& cache, int samples, Random* rng,
+                      const RenderOptions& o) const {
+    const glm::vec3 diffuse =
+        s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
+    if (o.method == RenderMethod::kIbr) {
+      // METHOD §6: the light as a radiance function of direction, weight 1 on the light and a
+      // smooth fall-off just outside its edges so photos do not switch off abruptly.
+      return diffuse + ReflectedSamples(s, fp, [&](const glm::vec3& l) {
+        float t, edge;
+        if (!HitRectangle(light, s.x, l, &t, &edge)) return glm::vec3(0.0f);
+        const float outside = std::max(0.0f, edge - 1.0f);
+        return glm::vec3(float(light.radiance) * std::exp(-outside * outside * 8.0f));
+      });
+    }
+    // Fitted specular: light sampling and GGX sampling with the balance heuristic.
+    Material spec = s.material;
+    spec.diffuse_albedo = glm::vec3(0.0f);
     const glm::vec3 c(light.center), ln(light.normal), u(light.u_axis);
     const glm::vec3 w = glm::cross(ln, u);
     const float area = float(light.size.x * light.size.y);
-    glm::vec3 diffuse(0.0f), specular(0.0f);
-    for (int k = 0; k < samples; ++k) {
-      const glm::vec3 p = c + (rng->Uniform() - 0.5f) * float(light.size.x) * u +
-                          (rng->Uniform() - 0.5f) * float(light.size.y) * w;
-      const glm::vec3 to = p - s.x;
-      const float d2 = glm::dot(to, to);
-      const glm::vec3 l = to / std::sqrt(d2);
-      const float cos_light = -glm::dot(ln, l);
-      const float cos_surface = glm::dot(s.n, l);
-      if (cos_light <= 0 || cos_surface <= 0) continue;
-      if (o.shadows && !scene.Visible(s.x, s.n, p)) continue;
-      // E = ∫ L cosθ_l cosθ_s / r² dA, estimated with uniform area samples.
-      const float e = float(light.radiance) * cos_light * cos_surface / d2 * area / samples;
-      if (o.method == RenderMethod::kFitted) {
-        diffuse += e * EvalBrdf(s.material, s.n, l, s.v, o.terms);
+    glm::vec3 sum(0.0f);
+    const int half = std::max(1, samples / 2);
+    for (int k = 0; k < 2 * half; ++k) {
+      const bool from_light = k < half;
+      glm::vec3 l;
+      if (from_light) {
+        const glm::vec3 p = c + (rng->Uniform() - 0.5f) * float(light.size.x) * u +
+                            (rng->Uniform() - 0.5f) * float(light.size.y) * w;
+        l = glm::normalize(p - s.x);
       } else {
-        diffuse += e * s.material.diffuse_albedo / float(kPi);
+        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, rng->Uniform(),
+                                                rng->Uniform()));
       }
+      float t, edge;
+      if (glm::dot(s.n, l) <= 0 || !HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) {
+        continue;
+      }
+      const float cos_light = -glm::dot(ln, l);
+      const float p_light = t * t / (area * cos_light);
+      const float p_brdf = GgxReflectionPdf(s.n, s.v, l, spec.alpha);
+      const float pdf = from_light ? p_light : p_brdf;
+      if (pdf <= 0) continue;
+      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, t * 0.999f)) {
+        continue;
+      }
+      sum += EvalBrdf(spec, s.n, l, s.v, o.terms) * float(light.radiance) * glm::dot(s.n, l) /
+             (p_light + p_brdf);
     }
-    if (o.method == RenderMethod::kIbr) {
-      // METHOD §6: the light as a radiance function of direction, with a smooth fall-off
-      // just outside its edges so photos do not switch off abruptly.
-      specular = ReflectedSamples(s, fp, [&](const glm::vec3& l) {
-        const float denom = glm::dot(l, -ln);
-        if (denom <= 1e-6f) return glm::vec3(0.0f);
-        const float t = glm::dot(s.x - c, ln) / denom;  // ray-plane, front side only
-        if (t <= 0) return glm::vec3(0.0f);
-        const glm::vec3 hit = s.x + t * l - c;
-        const float eu = std::abs(glm::dot(hit, u)) / (0.5f * float(light.size.x));
-        const float ew = std::abs(glm::dot(hit, w)) / (0.5f * float(light.size.y));
-        const float outside = std::max(0.0f, std::max(eu, ew) - 1.0f);
-        const float weight = std::exp(-outside * outside * 8.0f);
-        return glm::vec3(float(light.radiance) * weight);
-      });
-    }
-    return diffuse + specular;
+    return diffuse + sum / float(half);
   }
 
   glm::vec3 ShadeEnvironment(const SurfacePoint& s, const TexelFootprint& fp,
-                             const EnvironmentMap& env, int samples, Random* rng,
-                             const RenderOptions& o) const {
+                             const EnvironmentMap& env, const IrradianceCache& cache,
+                             int samples, Random* rng, const RenderOptions& o) const {
+    const glm::vec3 diffuse =
+        s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
     if (o.method == RenderMethod::kIbr) {
+      // The paper's mip-level rule: filter to about the photos' angular density.
       const float level = std::ceil(
           0.5f * std::log2(float(env.Width()) * env.Height() / float(photos.size())));
-      const glm::vec3 diffuse = s.material.diffuse_albedo / float(kPi) * env.Irradiance(s.n);
-      const glm::vec3 specular =
-          ReflectedSamples(s, fp, [&](const glm::vec3& l) { return env.Lookup(l, level); });
-      return diffuse + specular;
+      return diffuse +
+             ReflectedSamples(s, fp, [&](const glm::vec3& l) { return env.Lookup(l, level); });
     }
-    // Fitted: multiple importance sampling of the environment (luminance) and the BRDF
-    // (cosine for diffuse, GGX visible normals for specular), balance heuristic.
-    const Material& m = s.material;
-    const float diffuse_weight = glm::dot(m.diffuse_albedo, kLuminance);
-    const float specular_weight = glm::dot(m.specular_f0, kLuminance);
-    const float p_diffuse = diffuse_weight / std::max(diffuse_weight + specular_weight, 1e-6f);
-    glm::vec3 t, b;
-    OrthonormalBasis(s.n, &t, &b);
-    auto brdf_pdf = [&](const glm::vec3& l) {
-      const float cos_l = std::max(0.0f, glm::dot(s.n, l));
-      return p_diffuse * cos_l / float(kPi) +
-             (1 - p_diffuse) * GgxReflectionPdf(s.n, s.v, l, m.alpha);
-    };
+    // Fitted specular: environment (luminance) and GGX visible-normal sampling, balance
+    // heuristic, Embree visibility for every sample.
+    Material spec = s.material;
+    spec.diffuse_albedo = glm::vec3(0.0f);
+    if (glm::dot(spec.specular_f0, kLuminance) <= 0) return diffuse;
     glm::vec3 sum(0.0f);
     const int half = std::max(1, samples / 2);
     for (int k = 0; k < 2 * half; ++k) {
@@ -263,30 +284,39 @@ struct Renderer::Impl {
       if (from_env) {
         float pdf;
         l = env.Sample(rng->Uniform(), rng->Uniform(), &pdf);
-      } else if (rng->Uniform() < p_diffuse) {
-        const float r1 = rng->Uniform(), r2 = rng->Uniform();
-        const float r = std::sqrt(r1), phi = 2.0f * float(kPi) * r2;
-        l = r * std::cos(phi) * t + r * std::sin(phi) * b + std::sqrt(std::max(0.0f, 1 - r1)) * s.n;
       } else {
-        const glm::vec3 h = SampleGgxVisibleNormal(s.n, s.v, m.alpha, rng->Uniform(), rng->Uniform());
-        l = Reflect(s.v, h);
+        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, rng->Uniform(),
+                                                rng->Uniform()));
       }
       const float cos_l = glm::dot(s.n, l);
       if (cos_l <= 0) continue;
-      const float pe = env.Pdf(l), pb = brdf_pdf(l);
+      const float pe = env.Pdf(l), pb = GgxReflectionPdf(s.n, s.v, l, spec.alpha);
       const float pdf = from_env ? pe : pb;
       if (pdf <= 0) continue;
-      const float mis = pdf / (pe + pb);
-      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, 1e30f)) continue;
-      sum += mis * EvalBrdf(m, s.n, l, s.v, o.terms) * env.Lookup(l, 0.0f) * cos_l / pdf;
+      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, 1e30f)) {
+        continue;
+      }
+      sum += EvalBrdf(spec, s.n, l, s.v, o.terms) * env.Lookup(l, 0.0f) * cos_l / (pe + pb);
     }
-    return sum / float(half);
+    return diffuse + sum / float(half);
+  }
+
+  const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
+    const std::string key = fmt::format("{}/{}/{}/{}", light.name, LightTypeName(light.type),
+                                        o.shadows, o.irradiance_samples);
+    std::lock_guard<std::mutex> lock(cache_mutex);
+    auto& cache = caches[key];
+    if (!cache) {
+      cache = std::make_unique<IrradianceCache>(bundle.atlas, scene, light,
+                                                o.irradiance_samples, o.shadows);
+    }
+    return *cache;
   }
 
   // Radiance along one camera ray; `alpha` receives 1 on a hit.
   glm::vec3 Trace(const glm::vec3& origin, const glm::vec3& dir, const Camera& view,
-                  const Light& light, const RenderOptions& o, int env_samples, Random* rng,
-                  float* alpha) const {
+                  const Light& light, const IrradianceCache* cache, const RenderOptions& o,
+                  int env_samples, Random* rng, float* alpha) const {
     const RayHit hit = scene.Intersect(origin, dir);
     if (!hit.hit) {
       *alpha = 0;
@@ -308,8 +338,7 @@ struct Renderer::Impl {
     }
     s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
     s.material = bundle.maps.Sample(bundle.atlas, s.texel);
-    const TexelFootprint fp = o.method == RenderMethod::kIbr ? Footprint(bundle.atlas, s.texel)
-                                                             : TexelFootprint{};
+    const TexelFootprint fp = Footprint(bundle.atlas, s.texel);
     switch (light.type) {
       case LightType::kFlash:
         return ShadePoint(s, fp, glm::vec3(view.FlashPosition(bundle.flash.offset_camera)),
@@ -317,9 +346,9 @@ struct Renderer::Impl {
       case LightType::kPoint:
         return ShadePoint(s, fp, glm::vec3(light.position), light.intensity, o);
       case LightType::kArea:
-        return ShadeArea(s, fp, light, env_samples, rng, o);
+        return ShadeArea(s, fp, light, *cache, env_samples, rng, o);
       case LightType::kEnvironment:
-        return ShadeEnvironment(s, fp, *light.environment, env_samples, rng, o);
+        return ShadeEnvironment(s, fp, *light.environment, *cache, env_samples, rng, o);
     }
     return glm::vec3(0.0f);
   }
@@ -338,6 +367,10 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   const int grid = std::max(1, int(std::lround(std::sqrt(double(o.pixel_samples)))));
   const int per_ray = std::max(1, o.environment_samples / (grid * grid));
   const glm::vec3 origin(view.Center());
+  const IrradianceCache* cache =
+      light.type == LightType::kEnvironment || light.type == LightType::kArea
+          ? &impl_->CacheFor(light, o)
+          : nullptr;
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < width; ++x) {
@@ -352,7 +385,7 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
             const float w = grid == 1 ? 1.0f : PixelFilterWeight(dx, dy);
             const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
             float a;
-            color += w * impl_->Trace(origin, dir, view, light, o, per_ray, &rng, &a);
+            color += w * impl_->Trace(origin, dir, view, light, cache, o, per_ray, &rng, &a);
             alpha += w * a;
             total += w;
           }

@@ -141,8 +141,8 @@ bool InsideMask(const Image& mask, int x, int y, float threshold) {
 
 bool NearSaturated(const Photo& photo, int x, int y) {
   const int w = photo.linear.width, h = photo.linear.height;
-  for (int dy = 0; dy <= 1; ++dy) {
-    for (int dx = 0; dx <= 1; ++dx) {
+  for (int dy = -1; dy <= 2; ++dy) {
+    for (int dx = -1; dx <= 2; ++dx) {
       const int px = std::clamp(x + dx, 0, w - 1), py = std::clamp(y + dy, 0, h - 1);
       if (photo.saturated[size_t(py) * w + px]) return true;
     }
@@ -196,11 +196,11 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
         if (!camera.Project(glm::dvec3(x), &pixel)) continue;
         const int px = int(pixel.x), py = int(pixel.y);
         if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold)) continue;
-        // Bilinear footprint: pixels (floor(p - 0.5)) .. +1.
+        // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
         const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
         if (NearSaturated(photo, bx, by)) continue;
         if (!scene.Visible(x, n, photos[p].center)) continue;
-        local.push_back({uint32_t(t), {uint32_t(p), photo.linear.BilinearRgb(pixel.x, pixel.y)}});
+        local.push_back({uint32_t(t), {uint32_t(p), glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f))}});
       }
       std::lock_guard<std::mutex> lock(merge);
       pending.insert(pending.end(), local.begin(), local.end());

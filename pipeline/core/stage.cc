@@ -14,10 +14,19 @@ namespace {
 
 constexpr const char* kRecordName = "record.json";
 
+// An earlier stage's output folder is represented by its record's key and output checksums
+// (not its timing), so rerunning it with identical results leaves later stages up to date.
 std::string HashInput(const fs::path& input) {
   std::error_code ec;
   if (fs::is_directory(input, ec)) {
-    if (fs::exists(input / kRecordName)) return Sha256File(input / kRecordName);
+    const fs::path record = input / kRecordName;
+    if (fs::exists(record)) {
+      const Json json = ReadJsonFile(record);
+      if (!json.is_object() || !json.contains("key") || !json.contains("outputs")) {
+        Fail("{}: not a stage record (rerun that stage)", record.string());
+      }
+      return Sha256Hex(json["key"].dump() + json["outputs"].dump());
+    }
     return Sha256Tree(input);
   }
   if (fs::is_regular_file(input, ec)) return Sha256File(input);
@@ -73,12 +82,16 @@ StageRun::StageRun(fs::path workspace, std::string stage, Json parameters,
   if (ec) Fail("{}: cannot create the workspace: {}", workspace_.string(), ec.message());
   if (g_lock_fd < 0) g_lock_fd = LockWorkspace(workspace_);
   RecoverWorkspace(workspace_);
-  input_hashes_ = Json::object();
-  for (const fs::path& input : inputs) input_hashes_[input.string()] = HashInput(input);
+  // Inputs enter the key by content only, in the stage's own order, so moving a shoot or a
+  // workspace keeps stages up to date.
   Json key_source = {{"stage", stage_}, {"version", RELUME_VERSION},
                      {"parameters", parameters_}, {"inputs", Json::array()}};
-  // Inputs enter the key by content only, so moving a shoot folder keeps stages up to date.
-  for (const auto& [path, hash] : input_hashes_.items()) key_source["inputs"].push_back(hash);
+  input_hashes_ = Json::object();
+  for (const fs::path& input : inputs) {
+    const std::string hash = HashInput(input);
+    input_hashes_[input.string()] = hash;
+    key_source["inputs"].push_back(hash);
+  }
   key_ = Sha256Hex(key_source.dump());
   staging_ = workspace_ / fmt::format(".{}.staging-{}", stage_, getpid());
 }

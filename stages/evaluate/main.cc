@@ -17,16 +17,22 @@
 
 int main(int argc, char** argv) {
   std::string bundle_dir, truth_dir, out_dir;
+  std::string maps_source = "fitted";
   relume::RenderFlags flags;
   return relume::StageMain("evaluate", argc, argv, [&](CLI::App& app) {
     app.add_option("--bundle", bundle_dir, "Bundle folder")->required();
     app.add_option("--truth", truth_dir, "A synthetic shoot's truth/ folder")->required();
     app.add_option("--out", out_dir, "Output folder")->required();
+    app.add_option("--maps", maps_source,
+                   "fitted, or truth: render with truth/maps/ in place of the fitted maps")
+        ->check(CLI::IsMember({"fitted", "truth"}))
+        ->capture_default_str();
     flags.Declare(app);
   }, [&] {
     const relume::RenderOptions options = flags.Resolve();
     const relume::fs::path truth(truth_dir), out(out_dir);
-    const relume::Bundle bundle = relume::ReadBundle(bundle_dir);
+    relume::Bundle bundle = relume::ReadBundle(bundle_dir);
+    if (maps_source == "truth") bundle.maps = relume::TruthMapsOnAtlas(bundle, truth / "maps");
     const relume::CameraSet views = relume::ReadCamerasJson(truth / "eval" / "cameras.json");
     const std::vector<relume::Light> lights = relume::ReadLights(truth / "eval" / "lights.json");
     relume::fs::create_directories(out);
@@ -75,10 +81,10 @@ int main(int argc, char** argv) {
                    l / n, h / n, s / n);
     }
     relume::Json metrics = {{"method", flags.method}, {"render_options", flags.ToJson()},
-                            {"bundle", bundle_dir}, {"truth", truth_dir},
+                            {"bundle", bundle_dir}, {"truth", truth_dir}, {"maps_source", maps_source},
                             {"mask", "alpha >= 0.5 of <view>_flash.exr"},
                             {"images", images}, {"means_by_light_type", means}};
-    if (relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
+    if (maps_source == "fitted" && relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
       metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps");
       spdlog::info("maps: {}", metrics["maps"].dump());
     }

@@ -1,0 +1,87 @@
+#include "relume/irradiance_cache.h"
+
+#include <cmath>
+
+#include "relume/brdf.h"
+#include "relume/error.h"
+#include "relume/sampling.h"
+
+namespace relume {
+
+IrradianceCache::IrradianceCache(const TexelAtlas& atlas, const RayScene& scene,
+                                 const Light& light, int samples, bool shadows)
+    : atlas_(atlas),
+      scene_(scene),
+      light_(light),
+      samples_(std::max(1, samples)),
+      shadows_(shadows),
+      values_(atlas.Count()),
+      ready_(new std::atomic<uint8_t>[atlas.Count()]) {
+  if (light.type != LightType::kEnvironment && light.type != LightType::kArea) {
+    Fail("light \"{}\": an irradiance cache is for environment and area lights", light.name);
+  }
+  for (size_t i = 0; i < atlas.Count(); ++i) ready_[i].store(0, std::memory_order_relaxed);
+}
+
+glm::vec3 IrradianceCache::At(int texel) const {
+  if (ready_[texel].load(std::memory_order_acquire)) return values_[texel];
+  // Two threads may compute the same texel at once; both write the same deterministic value.
+  const glm::vec3 value = Compute(texel);
+  values_[texel] = value;
+  ready_[texel].store(1, std::memory_order_release);
+  return value;
+}
+
+glm::vec3 IrradianceCache::Compute(int texel) const {
+  const glm::vec3 x = atlas_.positions[texel];
+  const glm::vec3 n = atlas_.normals[texel];
+  const glm::vec3 origin = x + n * (scene_.Epsilon() * 4.0f);
+  SampleSequence rng(0x1f2e3d4cull, uint64_t(texel));
+  glm::vec3 sum(0.0f);
+  if (light_.type == LightType::kArea) {
+    // Stratified points on the rectangle: E = ∫ L cosθ_l cosθ_s / r² V dA.
+    const glm::vec3 c(light_.center), ln(light_.normal), u(light_.u_axis);
+    const glm::vec3 w = glm::cross(ln, u);
+    const int grid = std::max(1, int(std::sqrt(float(samples_))));
+    const float area = float(light_.size.x * light_.size.y);
+    for (int j = 0; j < grid; ++j) {
+      for (int i = 0; i < grid; ++i) {
+        const glm::vec3 p = c + ((i + rng.Uniform()) / grid - 0.5f) * float(light_.size.x) * u +
+                            ((j + rng.Uniform()) / grid - 0.5f) * float(light_.size.y) * w;
+        const glm::vec3 to = p - x;
+        const float d2 = glm::dot(to, to);
+        const glm::vec3 l = to / std::sqrt(d2);
+        const float cos_light = -glm::dot(ln, l), cos_surface = glm::dot(n, l);
+        if (cos_light <= 0 || cos_surface <= 0) continue;
+        if (shadows_ && !scene_.Visible(x, n, p)) continue;
+        sum += glm::vec3(float(light_.radiance) * cos_light * cos_surface / d2);
+      }
+    }
+    return sum * (area / float(grid * grid));
+  }
+  // Environment: half the rays from the map's luminance, half cosine-distributed, combined
+  // with the balance heuristic so both bright small lights and broad sky converge.
+  const EnvironmentMap& env = *light_.environment;
+  if (!shadows_) return env.Irradiance(n);
+  const int half = std::max(1, samples_ / 2);
+  for (int k = 0; k < 2 * half; ++k) {
+    const bool from_env = k < half;
+    glm::vec3 l;
+    if (from_env) {
+      float pdf;
+      l = env.Sample(rng.Uniform(), rng.Uniform(), &pdf);
+    } else {
+      l = SampleCosineHemisphere(n, rng.Uniform(), rng.Uniform());
+    }
+    const float cos_l = glm::dot(n, l);
+    if (cos_l <= 0) continue;
+    const float pe = env.Pdf(l), pc = cos_l / float(kPi);
+    const float pdf = from_env ? pe : pc;
+    if (pdf <= 0) continue;
+    if (scene_.Occluded(origin, l, 0.0f, 1e30f)) continue;
+    sum += env.Lookup(l, 0.0f) * (cos_l / pdf) * (pdf / (pe + pc));
+  }
+  return sum / float(half);
+}
+
+}  // namespace relume

@@ -1,0 +1,224 @@
+// Per-texel fitting on synthetic observations generated with the exact model the fit assumes:
+//   I = E (n.l)/r^2 [rho/pi + F0 D G / (4 (n.l)(n.v))], D = GGX, G = Smith G1(l) G1(v).
+#include "relume/fitting.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "relume/brdf.h"
+#include "relume/error.h"
+
+namespace relume {
+namespace {
+
+constexpr double kFlash = 1.5915494309189535;  // the datasets' calibrated intensity
+
+struct Synthetic {
+  glm::vec3 x{0.0f};
+  glm::vec3 n{0.0f, 0.0f, 1.0f};
+  std::vector<PhotoGeometry> photos;
+  std::vector<Observation> obs;
+};
+
+glm::vec3 ModelRadiance(const glm::vec3& x, const glm::vec3& n, const PhotoGeometry& photo,
+                        const Material& m) {
+  const glm::vec3 to_flash = photo.flash - x;
+  const float r2 = glm::dot(to_flash, to_flash);
+  const glm::vec3 l = to_flash / std::sqrt(r2);
+  const glm::vec3 v = glm::normalize(photo.center - x);
+  const glm::vec3 h = glm::normalize(l + v);
+  const float nl = glm::dot(n, l), nv = glm::dot(n, v), nh = glm::dot(n, h);
+  const float lobe = GgxD(nh, m.alpha) * GgxSmithG1(nl, m.alpha) * GgxSmithG1(nv, m.alpha) /
+                     (4.0f * nl * nv);
+  return float(kFlash) * nl / r2 * (m.diffuse_albedo / float(kPi) + m.specular_f0 * lobe);
+}
+
+// Photos on a tilted spiral around the normal (0.5 .. 0.8 m away, up to 70 degrees off), with
+// the flash 6 cm "above" each lens, as a photographer walking around the object would take.
+Synthetic MakeTexel(const Material& m, int count, glm::vec3 normal = {0, 0, 1}) {
+  Synthetic s;
+  s.x = glm::vec3(0.01f, -0.02f, 0.03f);
+  s.n = glm::normalize(normal);
+  glm::vec3 t, b;
+  OrthonormalBasis(s.n, &t, &b);
+  for (int i = 0; i < count; ++i) {
+    const float theta = glm::radians(70.0f) * (float(i) + 0.5f) / float(count);
+    const float phi = 2.39996323f * float(i);  // golden angle
+    const float dist = 0.5f + 0.3f * float((i * 7) % count) / float(count);
+    const glm::vec3 dir = std::sin(theta) * (std::cos(phi) * t + std::sin(phi) * b) +
+                          std::cos(theta) * s.n;
+    PhotoGeometry photo;
+    photo.center = s.x + dist * dir;
+    // "Up" in the camera frame: perpendicular to the view direction.
+    glm::vec3 up = glm::cross(dir, glm::cross(glm::vec3(0.3f, 0.4f, 0.866f), dir));
+    if (glm::length(up) < 1e-3f) up = t;
+    photo.flash = photo.center + 0.06f * glm::normalize(up);
+    s.photos.push_back(photo);
+    s.obs.push_back({uint32_t(i), ModelRadiance(s.x, s.n, photo, m)});
+  }
+  return s;
+}
+
+void ExpectRecovered(const Material& truth, const TexelFit& fit, double rho_tol = 0.02) {
+  const Material& m = fit.material;
+  for (int c = 0; c < 3; ++c) {
+    if (truth.diffuse_albedo[c] > 0) {
+      EXPECT_NEAR(m.diffuse_albedo[c], truth.diffuse_albedo[c], rho_tol * truth.diffuse_albedo[c])
+          << "rho_d[" << c << "]";
+    } else {
+      EXPECT_NEAR(m.diffuse_albedo[c], 0.0f, 0.005f) << "rho_d[" << c << "]";
+    }
+    EXPECT_NEAR(m.specular_f0[c], truth.specular_f0[c], 0.10 * truth.specular_f0[c])
+        << "F0[" << c << "]";
+  }
+  EXPECT_NEAR(m.alpha, truth.alpha, 0.10 * truth.alpha) << "alpha";
+  EXPECT_GT(fit.confidence, 0.9f);
+  EXPECT_LT(fit.rms_error, 0.02f);
+}
+
+TexelFit Fit(const Synthetic& s, const glm::vec3& diffuse_estimate,
+             const FitOptions& options = FitOptions()) {
+  return FitTexel(s.x, s.n, s.obs.data(), s.obs.size(), s.photos, kFlash, diffuse_estimate,
+                  options);
+}
+
+class DielectricFit : public ::testing::TestWithParam<float> {};
+
+TEST_P(DielectricFit, RecoversParameters) {
+  Material truth;
+  truth.diffuse_albedo = {0.6f, 0.35f, 0.15f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = GetParam();
+  const Synthetic s = MakeTexel(truth, 64);
+  // The separate stage's estimate is biased by the specular tail: start 15 % off.
+  const TexelFit fit = Fit(s, truth.diffuse_albedo * 1.15f);
+  EXPECT_EQ(fit.samples, 64);
+  ExpectRecovered(truth, fit);
+}
+
+INSTANTIATE_TEST_SUITE_P(Alphas, DielectricFit, ::testing::Values(0.1f, 0.3f));
+
+TEST(FitTexel, RecoversMetal) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.0f);
+  truth.specular_f0 = {0.9f, 0.6f, 0.3f};
+  truth.alpha = 0.2f;
+  const Synthetic s = MakeTexel(truth, 64, glm::vec3(0.2f, -0.1f, 1.0f));
+  const TexelFit fit = Fit(s, glm::vec3(0.03f));
+  ExpectRecovered(truth, fit);
+}
+
+TEST(FitTexel, TiltedNormalDielectric) {
+  Material truth;
+  truth.diffuse_albedo = {0.2f, 0.5f, 0.8f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.2f;
+  const Synthetic s = MakeTexel(truth, 48, glm::vec3(-0.5f, 0.3f, 0.8f));
+  ExpectRecovered(truth, Fit(s, truth.diffuse_albedo * 0.9f));
+}
+
+TEST(FitTexel, TooFewSamplesKeepPrior) {
+  Material truth;
+  truth.diffuse_albedo = {0.5f, 0.5f, 0.5f};
+  truth.specular_f0 = glm::vec3(0.5f);
+  truth.alpha = 0.1f;
+  Synthetic s = MakeTexel(truth, 64);
+  FitOptions options;
+  const glm::vec3 estimate(0.4f, 0.3f, 0.2f);
+  const TexelFit fit = FitTexel(s.x, s.n, s.obs.data(), 2, s.photos, kFlash, estimate, options);
+  EXPECT_EQ(fit.samples, 2);
+  EXPECT_EQ(fit.confidence, 0.0f);
+  EXPECT_EQ(fit.material.diffuse_albedo, estimate);
+  EXPECT_EQ(fit.material.specular_f0, glm::vec3(options.prior_f0));
+  EXPECT_EQ(fit.material.alpha, options.prior_alpha);
+  // No samples at all.
+  const TexelFit none = FitTexel(s.x, s.n, nullptr, 0, s.photos, kFlash, estimate, options);
+  EXPECT_EQ(none.samples, 0);
+  EXPECT_EQ(none.confidence, 0.0f);
+  // Samples from behind the surface do not count.
+  Synthetic back = s;
+  back.n = -s.n;
+  const TexelFit behind = Fit(back, estimate);
+  EXPECT_EQ(behind.samples, 0);
+  EXPECT_EQ(behind.confidence, 0.0f);
+  EXPECT_EQ(behind.material.alpha, options.prior_alpha);
+}
+
+TEST(FitTexel, ConfidenceGrowsWithSamples) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.5f);
+  const Synthetic s = MakeTexel(truth, 64);
+  FitOptions options;
+  const TexelFit few = FitTexel(s.x, s.n, s.obs.data(), 4, s.photos, kFlash, glm::vec3(0.5f),
+                                options);
+  const TexelFit many = Fit(s, glm::vec3(0.5f), options);
+  EXPECT_GT(few.confidence, 0.0f);
+  EXPECT_LT(few.confidence, many.confidence);
+  EXPECT_EQ(many.confidence, 1.0f);
+}
+
+TEST(FitOptions, Check) {
+  FitOptions o;
+  o.Check();
+  o.max_iterations = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.min_samples = 0;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.min_alpha = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+}
+
+TEST(FitMaterials, FillsMapsAtAtlasTexels) {
+  // A flat 2x2-texel-ish quad whose every texel sees the same synthetic photos.
+  Mesh mesh;
+  mesh.positions = {{-0.01f, -0.01f, 0}, {0.01f, -0.01f, 0}, {0.01f, 0.01f, 0}, {-0.01f, 0.01f, 0}};
+  mesh.faces = {{0, 1, 2}, {0, 2, 3}};
+  const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (const glm::uvec3& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
+  }
+  mesh.ComputeNormals();
+  const TexelAtlas atlas = RasterizeAtlas(mesh, 8);
+  ASSERT_EQ(atlas.Count(), 64u);
+  Material truth;
+  truth.diffuse_albedo = {0.7f, 0.4f, 0.2f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.3f;
+  const Synthetic base = MakeTexel(truth, 40);
+  SampleStack stack;
+  stack.offsets.push_back(0);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const size_t count = t == 5 ? 1 : base.photos.size();  // texel 5: too few
+    for (size_t i = 0; i < count; ++i) {
+      stack.obs.push_back({uint32_t(i), ModelRadiance(atlas.positions[t], atlas.normals[t],
+                                                      base.photos[i], truth)});
+    }
+    stack.offsets.push_back(stack.obs.size());
+  }
+  const Image estimate(8, 8, 3, 0.5f);
+  FitSummary summary;
+  const MaterialMaps maps =
+      FitMaterials(atlas, stack, base.photos, kFlash, estimate, FitOptions(), &summary);
+  EXPECT_EQ(summary.texels, 64u);
+  EXPECT_EQ(summary.fitted, 63u);
+  ASSERT_EQ(maps.diffuse_albedo.width, 8);
+  ASSERT_EQ(maps.ggx_alpha.channels, 1);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const int x = int(atlas.texel_of_index[t] % 8), y = int(atlas.texel_of_index[t] / 8);
+    const Material m = maps.At(x, y);
+    if (t == 5) {
+      EXPECT_EQ(maps.confidence.At(x, y, 0), 0.0f);
+      EXPECT_EQ(m.alpha, FitOptions().prior_alpha);
+      continue;
+    }
+    EXPECT_NEAR(m.diffuse_albedo.x, 0.7f, 0.014f) << t;
+    EXPECT_NEAR(m.alpha, 0.3f, 0.03f) << t;
+    EXPECT_NEAR(maps.normal.At(x, y, 2), 1.0f, 1e-5f);
+  }
+}
+
+}  // namespace
+}  // namespace relume

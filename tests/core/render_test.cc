@@ -1,0 +1,201 @@
+// The relighting renderer against closed forms on a large diffuse plane.
+#include "relume/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "relume/envmap.h"
+#include "relume/error.h"
+
+namespace relume {
+namespace {
+
+constexpr float kRho = 0.5f;
+
+void AddQuad(Mesh* mesh, glm::vec3 c, float half, glm::vec2 uv0, glm::vec2 uv1) {
+  const uint32_t base = uint32_t(mesh->positions.size());
+  mesh->positions.push_back(c + glm::vec3(-half, -half, 0));
+  mesh->positions.push_back(c + glm::vec3(half, -half, 0));
+  mesh->positions.push_back(c + glm::vec3(half, half, 0));
+  mesh->positions.push_back(c + glm::vec3(-half, half, 0));
+  const glm::vec2 uv[4] = {uv0, {uv1.x, uv0.y}, uv1, {uv0.x, uv1.y}};
+  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
+    mesh->faces.push_back(f + base);
+    for (int k = 0; k < 3; ++k) mesh->corner_uvs.push_back(uv[f[k]]);
+  }
+}
+
+// A camera 1 m above the origin looking straight down (-Z), 64x64 pixels.
+Camera DownCamera() {
+  Camera c;
+  c.image_name = "view";
+  c.intrinsics.width = c.intrinsics.height = 64;
+  c.intrinsics.fx = c.intrinsics.fy = 400;
+  c.intrinsics.cx = c.intrinsics.cy = 32;
+  c.R = glm::dmat3(1.0);
+  c.R[1][1] = -1;
+  c.R[2][2] = -1;
+  c.t = -c.R * glm::dvec3(0, 0, 1);
+  return c;
+}
+
+// A 2 m x 2 m diffuse plane at z = 0 (and optionally a small occluder above it).
+Bundle PlaneBundle(bool occluder, glm::vec3 occluder_center = {}) {
+  Bundle b;
+  AddQuad(&b.mesh, glm::vec3(0.0f), 1.0f, {0.0f, 0.0f}, {0.8f, 0.8f});
+  if (occluder) AddQuad(&b.mesh, occluder_center, 0.02f, {0.85f, 0.85f}, {0.95f, 0.95f});
+  b.mesh.ComputeNormals();
+  b.cameras.cameras = {DownCamera()};
+  b.flash.offset_camera = {0.0, -0.06, 0.0};
+  b.flash.intensity = 1.5915494309189535;
+  b.atlas = RasterizeAtlas(b.mesh, 64);
+  const int res = b.atlas.resolution;
+  b.maps.diffuse_albedo = Image(res, res, 3, kRho);
+  b.maps.specular_f0 = Image(res, res, 3, 0.0f);
+  b.maps.ggx_alpha = Image(res, res, 1, 0.3f);
+  b.maps.normal = Image(res, res, 3, 0.0f);
+  b.maps.fit_error = Image(res, res, 1, 0.0f);
+  b.maps.confidence = Image(res, res, 1, 1.0f);
+  b.ibr_samples.offsets.assign(b.atlas.Count() + 1, 0);
+  return b;
+}
+
+RenderOptions Options(RenderMethod method, int env_samples = 16) {
+  RenderOptions o;
+  o.method = method;
+  o.pixel_samples = 1;
+  o.environment_samples = env_samples;
+  return o;
+}
+
+// Where the centre pixel's ray meets the plane z = 0, for the closed form.
+glm::dvec3 CentreHit(const Camera& c) {
+  const glm::dvec3 d = c.PixelRay({32.5, 32.5});
+  const glm::dvec3 o = c.Center();
+  return o + d * (-o.z / d.z);
+}
+
+double PointLightClosedForm(const glm::dvec3& x, const glm::dvec3& light, double intensity) {
+  const glm::dvec3 to = light - x;
+  const double r2 = glm::dot(to, to);
+  const double cos = to.z / std::sqrt(r2);
+  return intensity * cos / r2 * kRho / kPi;
+}
+
+// Mean of the central block of pixels (each pixel has its own random stream).
+glm::dvec3 CentreMean(const Image& image, int half) {
+  glm::dvec3 sum(0.0);
+  int n = 0;
+  for (int y = 32 - half; y < 32 + half; ++y) {
+    for (int x = 32 - half; x < 32 + half; ++x) {
+      sum += glm::dvec3(image.Rgb(x, y));
+      ++n;
+    }
+  }
+  return sum / double(n);
+}
+
+TEST(Render, PointLightOnDiffusePlaneMatchesClosedForm) {
+  const Bundle bundle = PlaneBundle(false);
+  const Renderer renderer(bundle);
+  Light light;
+  light.name = "key";
+  light.type = LightType::kPoint;
+  light.position = {0.3, 0.2, 0.8};
+  light.intensity = 3.183098861837907;
+  const Camera view = DownCamera();
+  const double expected = PointLightClosedForm(CentreHit(view), light.position, light.intensity);
+  for (RenderMethod method : {RenderMethod::kFitted, RenderMethod::kIbr}) {
+    SCOPED_TRACE(RenderMethodName(method));
+    const Image image = renderer.Render(view, light, Options(method));
+    ASSERT_EQ(image.width, 64);
+    ASSERT_EQ(image.channels, 4);
+    const glm::vec3 c = image.Rgb(32, 32);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[k], expected, 0.01 * expected);
+    EXPECT_EQ(image.At(32, 32, 3), 1.0f);
+  }
+}
+
+TEST(Render, FlashOnDiffusePlaneMatchesClosedForm) {
+  const Bundle bundle = PlaneBundle(false);
+  const Renderer renderer(bundle);
+  Light flash;
+  flash.name = "flash";
+  flash.type = LightType::kFlash;
+  const Camera view = DownCamera();
+  const glm::dvec3 at = view.FlashPosition(bundle.flash.offset_camera);
+  EXPECT_NEAR(at.z, 1.0, 1e-12);
+  const double expected = PointLightClosedForm(CentreHit(view), at, bundle.flash.intensity);
+  const glm::vec3 c = renderer.Render(view, flash, Options(RenderMethod::kFitted)).Rgb(32, 32);
+  EXPECT_NEAR(c.y, expected, 0.01 * expected);
+}
+
+TEST(Render, OccluderCastsShadow) {
+  const glm::dvec3 light_position(0.3, 0.2, 0.8);
+  // Half way from the plane's centre to the light, out of the camera's central rays.
+  const Bundle bundle = PlaneBundle(true, glm::vec3(light_position * 0.5));
+  const Renderer renderer(bundle);
+  Light light;
+  light.name = "key";
+  light.type = LightType::kPoint;
+  light.position = light_position;
+  light.intensity = 3.0;
+  const Camera view = DownCamera();
+  for (RenderMethod method : {RenderMethod::kFitted, RenderMethod::kIbr}) {
+    SCOPED_TRACE(RenderMethodName(method));
+    RenderOptions o = Options(method);
+    const Image lit = renderer.Render(view, light, o);
+    EXPECT_EQ(lit.Rgb(32, 32), glm::vec3(0.0f));
+    // A pixel away from the shadow is lit.
+    EXPECT_GT(lit.Rgb(8, 8).x, 0.01f);
+    o.shadows = false;
+    const double expected = PointLightClosedForm(CentreHit(view), light_position, 3.0);
+    EXPECT_NEAR(renderer.Render(view, light, o).Rgb(32, 32).x, expected, 0.01 * expected);
+  }
+}
+
+TEST(Render, ConstantEnvironmentOnDiffusePlane) {
+  const Bundle bundle = PlaneBundle(false);
+  const Renderer renderer(bundle);
+  const float radiance = 0.7f;
+  Light env;
+  env.name = "grey";
+  env.type = LightType::kEnvironment;
+  env.environment = std::make_shared<const EnvironmentMap>(Image(128, 64, 3, radiance));
+  const Camera view = DownCamera();
+  // Irradiance pi L over the upper hemisphere, times rho / pi.
+  const double expected = kRho * radiance;
+  const glm::dvec3 fitted =
+      CentreMean(renderer.Render(view, env, Options(RenderMethod::kFitted, 256)), 8);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(fitted[k], expected, 0.03 * expected);
+  const Image ibr = renderer.Render(view, env, Options(RenderMethod::kIbr));
+  const glm::dvec3 ibr_mean = CentreMean(ibr, 4);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(ibr_mean[k], expected, 0.05 * expected);
+  // Rays that miss see the environment behind the object, with alpha 0.
+  Camera away = view;
+  away.R = glm::dmat3(1.0);  // looking along +Z, up into the sky
+  away.t = -away.R * glm::dvec3(0, 0, 1.0);
+  const Image sky = renderer.Render(away, env, Options(RenderMethod::kFitted));
+  EXPECT_NEAR(sky.Rgb(32, 32).x, radiance, 1e-4);
+  EXPECT_EQ(sky.At(32, 32, 3), 0.0f);
+}
+
+TEST(Render, RejectsBadOptions) {
+  const Bundle bundle = PlaneBundle(false);
+  const Renderer renderer(bundle);
+  Light env;
+  env.name = "unloaded";
+  env.type = LightType::kEnvironment;
+  EXPECT_THROW(renderer.Render(DownCamera(), env, Options(RenderMethod::kFitted)), Error);
+  RenderOptions o = Options(RenderMethod::kFitted);
+  o.pixel_samples = 0;
+  Light point;
+  point.type = LightType::kPoint;
+  EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
+  EXPECT_THROW(ParseRenderMethod("raytrace"), Error);
+  EXPECT_EQ(ParseRenderMethod("ibr"), RenderMethod::kIbr);
+}
+
+}  // namespace
+}  // namespace relume

@@ -1,0 +1,322 @@
+// The pipeline end to end through its executables: a run to the bundle, up-to-date skips,
+// --force, --only, parameter changes, deleted outputs, and evaluation against the truth.
+//
+// One base workspace (a run on the suzanne shoot at --resolution 128, imported truth cameras
+// and mesh) is built once per build tree and shared, under a file lock, by every test here and
+// in bad_input_test; each test works on its own copy.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "relume/bundle.h"
+#include "relume/files.h"
+#include "relume/json_io.h"
+#include "test_paths.h"
+
+namespace relume {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The suzanne shoot and truth: the project's sample when complete, else the shared dataset.
+fs::path Suzanne() {
+  const fs::path sample = testing::SampleShoot();
+  if (fs::exists(sample / "truth" / "mesh.obj") && fs::exists(sample / "truth" / "cameras.json") &&
+      fs::exists(sample / "truth" / "eval" / "view0_flash.exr")) {
+    return sample;
+  }
+  return testing::SharedDataset("suzanne_dielectric");
+}
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// Runs BinDir()/program with `args`, stdout and stderr captured together.
+Result Exec(const std::string& program, const std::vector<std::string>& args,
+           const fs::path& log_dir) {
+  static int counter = 0;
+  const fs::path log = log_dir / ("run-" + std::to_string(getpid()) + "-" +
+                                  std::to_string(counter++) + ".log");
+  std::string command = Quote((testing::BinDir() / program).string());
+  for (const std::string& a : args) command += " " + Quote(a);
+  command += " > " + Quote(log.string()) + " 2>&1";
+  const int rc = std::system(command.c_str());
+  Result r;
+  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
+  std::ifstream in(log);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  r.output = ss.str();
+  fs::remove(log);
+  return r;
+}
+
+std::vector<std::string> RunArgs(const fs::path& shoot, const fs::path& ws,
+                                 const std::vector<std::string>& extra = {},
+                                 bool to_bake = true, const std::string& resolution = "128") {
+  const fs::path truth = shoot.parent_path() / "truth";
+  std::vector<std::string> args = {"run", shoot.string(), "--workspace", ws.string(),
+                                   "--import-cameras", (truth / "cameras.json").string(),
+                                   "--import-mesh", (truth / "mesh.obj").string(),
+                                   "--resolution", resolution};
+  if (to_bake) args.insert(args.end(), {"--to", "bake"});
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+// The shared base workspace, built (or found up to date) under a lock.
+fs::path BaseWorkspace() {
+  static fs::path cached;
+  if (!cached.empty()) return cached;
+  // Keyed by the build (executables' times): stage keys do not change when only code does.
+  std::string id = testing::BinDir().string() + "|" + Suzanne().string();
+  for (const char* exe : {"relume", "relume_sfm", "relume_mesh", "relume_separate", "relume_fit",
+                          "relume_bake"}) {
+    id += "|" + std::to_string(
+                    fs::last_write_time(testing::BinDir() / exe).time_since_epoch().count());
+  }
+  const std::string tag = Sha256Hex(id).substr(0, 12);
+  const fs::path base = fs::temp_directory_path() / ("relume-test-base-" + tag);
+  const fs::path lock = fs::temp_directory_path() / ("relume-test-base-" + tag + ".lock");
+  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  EXPECT_GE(fd, 0);
+  ::flock(fd, LOCK_EX);
+  fs::create_directories(base);
+  const Result r = Exec("relume", RunArgs(Suzanne() / "shoot", base / "ws"), base);
+  ::flock(fd, LOCK_UN);
+  ::close(fd);
+  EXPECT_EQ(r.status, 0) << r.output;
+  if (r.status == 0) cached = base / "ws";
+  return base / "ws";
+}
+
+// A private copy of the base workspace.
+fs::path CopyOfBase(const fs::path& dir) {
+  const fs::path base = BaseWorkspace();
+  const fs::path ws = dir / "ws";
+  fs::copy(base, ws, fs::copy_options::recursive);
+  fs::remove(ws / ".lock");
+  return ws;
+}
+
+const std::vector<std::string> kStageDirs = {"sfm", "mesh", "separate", "fit", "bundle"};
+
+std::map<std::string, fs::file_time_type> RecordTimes(const fs::path& ws) {
+  std::map<std::string, fs::file_time_type> times;
+  for (const std::string& s : kStageDirs) {
+    if (fs::exists(ws / s / "record.json")) times[s] = fs::last_write_time(ws / s / "record.json");
+  }
+  return times;
+}
+
+bool Skipped(const Result& r, const std::string& stage) {
+  return r.output.find(stage + " is up to date; skipping") != std::string::npos;
+}
+
+// Which stages reran (their record.json was rewritten) between two snapshots.
+std::vector<std::string> Rerun(const std::map<std::string, fs::file_time_type>& before,
+                               const std::map<std::string, fs::file_time_type>& after) {
+  std::vector<std::string> rerun;
+  for (const std::string& s : kStageDirs) {
+    if (!before.count(s) || !after.count(s) || before.at(s) != after.at(s)) rerun.push_back(s);
+  }
+  return rerun;
+}
+
+bool NoStagingLeft(const fs::path& ws) {
+  for (const auto& entry : fs::directory_iterator(ws)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".staging-") != std::string::npos || name.find(".old-") != std::string::npos) {
+      ADD_FAILURE() << "left behind: " << entry.path();
+      return false;
+    }
+  }
+  return true;
+}
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (Suzanne().empty()) GTEST_SKIP() << "no suzanne shoot";
+    dir_ = testing::TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
+  }
+  Result RelumeRun(const fs::path& ws, const std::vector<std::string>& extra = {},
+                   bool to_bake = true, const std::string& resolution = "128") {
+    return Exec("relume", RunArgs(Suzanne() / "shoot", ws, extra, to_bake, resolution), dir_);
+  }
+  fs::path dir_;
+};
+
+TEST_F(PipelineTest, RunBuildsValidBundle) {
+  const fs::path ws = BaseWorkspace();
+  for (const std::string& s : kStageDirs) {
+    EXPECT_TRUE(fs::exists(ws / s / "record.json")) << s;
+  }
+  EXPECT_TRUE(fs::exists(ws / "fit" / "maps" / "ggx_alpha.exr"));
+  EXPECT_FALSE(fs::exists(ws / "relight"));  // --to bake
+  EXPECT_TRUE(ValidateBundle(ws / "bundle").empty());
+  const Result v = Exec("relume", {"validate", (ws / "bundle").string()}, dir_);
+  EXPECT_EQ(v.status, 0) << v.output;
+  EXPECT_NE(v.output.find("valid relume bundle"), std::string::npos) << v.output;
+  const Json manifest = ReadJsonFile(ws / "bundle" / "manifest.json");
+  EXPECT_EQ(manifest["atlas_resolution"], 128);
+  EXPECT_EQ(manifest["photo_count"], 64);
+  EXPECT_TRUE(manifest["provenance"]["stages"].contains("fit"));
+  const Json record = ReadJsonFile(ws / "separate" / "record.json");
+  EXPECT_EQ(record["parameters"]["resolution"], 128);
+  EXPECT_GT(record["summary"]["texels"].get<int>(), 1000);
+  const Json fit = ReadJsonFile(ws / "fit" / "record.json");
+  EXPECT_GT(fit["summary"]["fitted"].get<double>(), 0.5 * fit["summary"]["texels"].get<double>());
+  // A bundle copied elsewhere stays valid; a tampered one does not validate.
+  const fs::path copy = dir_ / "bundle";
+  fs::copy(ws / "bundle", copy, fs::copy_options::recursive);
+  EXPECT_EQ(Exec("relume", {"validate", copy.string()}, dir_).status, 0);
+  std::ofstream(copy / "cameras.json", std::ios::app) << " ";
+  const Result bad = Exec("relume", {"validate", copy.string()}, dir_);
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("cameras.json"), std::string::npos) << bad.output;
+}
+
+TEST_F(PipelineTest, SecondRunSkipsEveryStage) {
+  const fs::path ws = CopyOfBase(dir_);
+  const auto before = RecordTimes(ws);
+  const Result r = RelumeRun(ws);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string& s : kStageDirs) EXPECT_TRUE(Skipped(r, s)) << s << "\n" << r.output;
+  EXPECT_TRUE(Rerun(before, RecordTimes(ws)).empty());
+  EXPECT_TRUE(NoStagingLeft(ws));
+}
+
+TEST_F(PipelineTest, ForceRerunsEveryStage) {
+  const fs::path ws = CopyOfBase(dir_);
+  const auto before = RecordTimes(ws);
+  const std::string sfm_key = ReadJsonFile(ws / "sfm" / "record.json")["key"];
+  const std::string mesh_key = ReadJsonFile(ws / "mesh" / "record.json")["key"];
+  const Result r = RelumeRun(ws, {"--force"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string& s : kStageDirs) EXPECT_FALSE(Skipped(r, s)) << s;
+  EXPECT_EQ(Rerun(before, RecordTimes(ws)), kStageDirs);
+  // Same inputs, same key (for the stages whose inputs are files outside the workspace).
+  EXPECT_EQ(ReadJsonFile(ws / "sfm" / "record.json")["key"], sfm_key);
+  EXPECT_EQ(ReadJsonFile(ws / "mesh" / "record.json")["key"], mesh_key);
+  EXPECT_TRUE(ValidateBundle(ws / "bundle").empty());
+  EXPECT_TRUE(NoStagingLeft(ws));
+}
+
+TEST_F(PipelineTest, OnlyFitRerunsOnlyFit) {
+  const fs::path ws = CopyOfBase(dir_);
+  const auto before = RecordTimes(ws);
+  const Result r = RelumeRun(ws, {"--only", "fit", "--force"}, /*to_bake=*/false);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(Rerun(before, RecordTimes(ws)), std::vector<std::string>{"fit"}) << r.output;
+  EXPECT_EQ(r.output.find("==== relume separate"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("==== relume bake"), std::string::npos) << r.output;
+}
+
+TEST_F(PipelineTest, ParameterChangeRerunsSeparateAndAfter) {
+  const fs::path ws = CopyOfBase(dir_);
+  const auto before = RecordTimes(ws);
+  const Result r = RelumeRun(ws, {}, true, "96");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Skipped(r, "sfm"));
+  EXPECT_TRUE(Skipped(r, "mesh"));
+  EXPECT_EQ(Rerun(before, RecordTimes(ws)),
+            (std::vector<std::string>{"separate", "fit", "bundle"}));
+  EXPECT_EQ(ReadJsonFile(ws / "bundle" / "manifest.json")["atlas_resolution"], 96);
+  EXPECT_TRUE(ValidateBundle(ws / "bundle").empty());
+}
+
+TEST_F(PipelineTest, DeletedOutputRerunsItsStage) {
+  const fs::path ws = CopyOfBase(dir_);
+  const auto before = RecordTimes(ws);
+  fs::remove(ws / "fit" / "maps" / "ggx_alpha.exr");
+  const Result r = RelumeRun(ws);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Skipped(r, "separate"));
+  EXPECT_FALSE(Skipped(r, "fit")) << r.output;
+  const std::vector<std::string> rerun = Rerun(before, RecordTimes(ws));
+  ASSERT_FALSE(rerun.empty());
+  EXPECT_EQ(rerun.front(), "fit");
+  EXPECT_TRUE(fs::exists(ws / "fit" / "maps" / "ggx_alpha.exr"));
+  // A truncated (not deleted) output is noticed the same way.
+  const auto before2 = RecordTimes(ws);
+  fs::resize_file(ws / "separate" / "samples.bin", 100);
+  const Result r2 = RelumeRun(ws);
+  ASSERT_EQ(r2.status, 0) << r2.output;
+  EXPECT_FALSE(Skipped(r2, "separate"));
+  EXPECT_EQ(Rerun(before2, RecordTimes(ws)).front(), "separate");
+}
+
+// A trimmed truth folder: eval view0 only, flash and key lights only.
+fs::path TrimmedTruth(const fs::path& dir) {
+  const fs::path truth = Suzanne() / "truth";
+  const fs::path out = dir / "truth";
+  fs::create_directories(out / "eval");
+  fs::copy(truth / "maps", out / "maps", fs::copy_options::recursive);
+  Json cameras = ReadJsonFile(truth / "eval" / "cameras.json");
+  cameras["views"] = Json::array({cameras["views"][0]});
+  WriteJsonFileAtomic(out / "eval" / "cameras.json", cameras);
+  const Json all = ReadJsonFile(truth / "eval" / "lights.json");
+  WriteJsonFileAtomic(out / "eval" / "lights.json", {{"flash", all["flash"]}, {"key", all["key"]}});
+  for (const char* name : {"view0_flash.exr", "view0_key.exr"}) {
+    fs::copy_file(truth / "eval" / name, out / "eval" / name);
+  }
+  return out;
+}
+
+TEST_F(PipelineTest, EvaluateWritesFiniteMetrics) {
+  const fs::path ws = BaseWorkspace();
+  const fs::path truth = TrimmedTruth(dir_);
+  const fs::path out = dir_ / "eval";
+  const Result r = Exec("relume", {"evaluate", "--bundle", (ws / "bundle").string(), "--truth",
+                                  truth.string(), "--out", out.string(), "--method", "fitted",
+                                  "--pixel-samples", "1", "--env-samples", "16"},
+                       dir_);
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(fs::exists(out / "metrics.json"));
+  EXPECT_TRUE(fs::exists(out / "view0_flash.exr"));
+  EXPECT_TRUE(fs::exists(out / "view0_key.exr"));
+  const Json metrics = ReadJsonFile(out / "metrics.json");
+  EXPECT_EQ(metrics["method"], "fitted");
+  ASSERT_EQ(metrics["images"].size(), 2u);
+  const Json& means = metrics["means_by_light_type"];
+  ASSERT_TRUE(means.contains("flash")) << metrics.dump(1);
+  ASSERT_TRUE(means.contains("point")) << metrics.dump(1);
+  for (const char* type : {"flash", "point"}) {
+    for (const char* key : {"psnr_l", "psnr_h", "ssim"}) {
+      ASSERT_TRUE(means[type][key].is_number()) << type << " " << key;
+      EXPECT_TRUE(std::isfinite(means[type][key].get<double>())) << type << " " << key;
+    }
+  }
+  EXPECT_GT(means["flash"]["psnr_l"].get<double>(), 20.0) << metrics.dump(1);
+  EXPECT_GT(means["flash"]["psnr_h"].get<double>(), 20.0) << metrics.dump(1);
+  EXPECT_GT(means["flash"]["ssim"].get<double>(), 0.5);
+  EXPECT_LE(means["flash"]["ssim"].get<double>(), 1.0);
+  EXPECT_TRUE(metrics.contains("maps"));
+}
+
+}  // namespace
+}  // namespace relume
