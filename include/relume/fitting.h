@@ -28,8 +28,22 @@ struct FitOptions {
   // Expected measurement noise: floor + relative * radiance (JPEG, sensor, registration).
   float noise_floor = 0.005f;
   float noise_relative = 0.05f;
+  // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
+  // a lobe glimpsed by one photo cannot turn into a sparkle (0 disables the pass).
+  int neighbourhood_radius = 4;
+  float neighbourhood_f0_sigma = 0.05f;
+  float neighbourhood_log_alpha_sigma = 0.5f;
 
   void Check() const;
+};
+
+// What a texel's fit is pulled towards where its samples say little: the first pass uses the
+// options' dielectric prior, the second its neighbourhood's fitted values.
+struct TexelPrior {
+  glm::vec3 diffuse{0.0f};
+  glm::vec3 f0{0.04f};
+  float log_alpha = -1.386f;  // log 0.25
+  float diffuse_sigma = 0.2f, f0_sigma = 0.2f, log_alpha_sigma = 1.5f;
 };
 
 struct TexelFit {
@@ -39,7 +53,11 @@ struct TexelFit {
   int samples = 0;
 };
 
-// Fits one texel from its observations.
+// Fits one texel from its observations; clipped samples are censored (lower bounds).
+TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
+                  const std::vector<PhotoGeometry>& photos, double flash_intensity,
+                  const TexelPrior& prior, const FitOptions& options);
+// The same with the options' dielectric prior around `diffuse_estimate`.
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const glm::vec3& diffuse_estimate, const FitOptions& options);

@@ -22,8 +22,8 @@ const char* RenderMethodName(RenderMethod method);
 struct RenderOptions {
   RenderMethod method = RenderMethod::kIbr;
   int pixel_samples = 16;        // jittered camera rays per pixel (anti-aliasing)
-  int environment_samples = 64;  // per pixel: specular light samples (environment, area)
-  int irradiance_samples = 256;  // per texel: visibility rays of the cached diffuse term
+  int environment_samples = 256; // per pixel: specular light samples (environment, area)
+  int irradiance_samples = 512;  // per texel: visibility rays of the cached diffuse term
   bool shadows = true;
   float ibr_exponent = 16.0f;    // alpha_w of the halfway-vector weight (METHOD §4)
   bool background = true;        // environment visible behind the object

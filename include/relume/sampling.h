@@ -29,6 +29,32 @@ class SampleSequence {
   uint64_t state_;
 };
 
+// Low-discrepancy 2D points: the R2 Kronecker sequence (Roberts 2018) under a random
+// rotation. Consecutive points fill the square evenly, so a pixel's or texel's light samples
+// converge far faster than independent random ones, at the same cost.
+class Kronecker2D {
+ public:
+  Kronecker2D(float rotation_u, float rotation_v) : u_(rotation_u), v_(rotation_v) {}
+  glm::vec2 Next() {
+    u_ += 0.7548776662466927;
+    v_ += 0.5698402909980532;
+    u_ -= std::floor(u_);
+    v_ -= std::floor(v_);
+    return {float(u_), float(v_)};
+  }
+
+ private:
+  double u_, v_;
+};
+
+// One sequence per sampling strategy of a multiple-importance-sampled estimate.
+struct LightSamplers {
+  Kronecker2D light;
+  Kronecker2D brdf;
+  explicit LightSamplers(SampleSequence* rng)
+      : light(rng->Uniform(), rng->Uniform()), brdf(rng->Uniform(), rng->Uniform()) {}
+};
+
 // Cosine-distributed direction around n (pdf = cos / pi).
 inline glm::vec3 SampleCosineHemisphere(const glm::vec3& n, float u1, float u2) {
   glm::vec3 t, b;

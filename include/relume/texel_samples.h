@@ -38,6 +38,8 @@ inline glm::vec2 UvToTexel(const glm::vec2& uv, int resolution) {
 struct Observation {
   uint32_t photo = 0;
   glm::vec3 radiance{0.0f};  // linear; for the IBR stack: the microfacet sample M_i
+  // The photo clipped here: the true radiance is at least `radiance` (a censored sample).
+  uint32_t saturated = 0;
 };
 
 // Compressed rows: the observations of texel k are obs[offsets[k] .. offsets[k+1]).

@@ -255,6 +255,26 @@ void EnvironmentMap::BuildSampling() {
   mean /= double(w) * h;
   const double floor_weight = mean > 0.0 ? 1e-3 * mean : 1.0;
 
+  // Each cell's weight is the brightest luminance of its 3x3 neighbourhood: bilinear lookups
+  // spread a hot pixel (a lamp at 30000x the mean) into its neighbours, and a density built
+  // from the cells alone would then be far below the radiance there (fireflies).
+  std::vector<float> luminance(size_t(w) * h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) luminance[size_t(y) * w + x] = Luminance(img.Rgb(x, y));
+  }
+  std::vector<float> weight(size_t(w) * h);
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      float m = 0.0f;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int yy = std::clamp(y + dy, 0, h - 1);
+        for (int dx = -1; dx <= 1; ++dx) {
+          m = std::max(m, luminance[size_t(yy) * w + (x + dx + w) % w]);
+        }
+      }
+      weight[size_t(y) * w + x] = m;
+    }
+  });
   conditional_cdf_.assign(size_t(h) * (w + 1), 0.0f);
   std::vector<double> row_weight(h);
   tbb::parallel_for(0, h, [&](int y) {
@@ -263,7 +283,7 @@ void EnvironmentMap::BuildSampling() {
     double sum = 0.0;
     std::vector<double> acc(w + 1);
     for (int x = 0; x < w; ++x) {
-      sum += (Luminance(img.Rgb(x, y)) + floor_weight) * sin_theta;
+      sum += (weight[size_t(y) * w + x] + floor_weight) * sin_theta;
       acc[x + 1] = sum;
     }
     for (int x = 1; x <= w; ++x) cdf[x] = float(acc[x] / sum);

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include <ceres/tiny_solver.h>
 #include <ceres/tiny_solver_autodiff_function.h>
@@ -30,7 +31,15 @@ struct FitSample {
   float n_dot_l, n_dot_v, n_dot_h;
   glm::vec3 radiance;
   float weight;      // 1 / expected noise scale of this measurement
+  bool censored;     // clipped: only a prediction below the reading is an error
 };
+
+template <typename T>
+T Residual(const T& predicted, const FitSample& s, int c) {
+  T diff = predicted - T(s.radiance[c]);
+  if (s.censored && diff > T(0)) diff = T(0);
+  return diff * T(s.weight);
+}
 
 // Cauchy-robust residual: sign(r) sqrt(log(1 + r^2)), so a misregistered sample (an
 // occlusion edge, a texture edge) pulls far less than a squared error would let it.
@@ -49,9 +58,7 @@ struct TexelCost {
   static constexpr int kPriorResiduals = 7;
   const std::vector<FitSample>* samples;
   bool smith_g;
-  glm::vec3 diffuse_prior;
-  float f0_prior, log_alpha_prior;
-  float diffuse_sigma, f0_sigma, log_alpha_sigma;
+  TexelPrior prior;
 
   int NumResiduals() const { return int(samples->size()) * 3 + kPriorResiduals; }
 
@@ -65,15 +72,15 @@ struct TexelCost {
       if (smith_g) lobe *= GgxSmithG1(T(s.n_dot_l), alpha) * GgxSmithG1(T(s.n_dot_v), alpha);
       for (int c = 0; c < 3; ++c) {
         const T predicted = T(s.irradiance) * (p[c] / T(kPi) + p[3 + c] * lobe);
-        residuals[3 * i + c] = Robust((predicted - T(s.radiance[c])) * T(s.weight));
+        residuals[3 * i + c] = Robust(Residual(predicted, s, c));
       }
     }
-    T* prior = residuals + 3 * samples->size();
+    T* r = residuals + 3 * samples->size();
     for (int c = 0; c < 3; ++c) {
-      prior[c] = (p[c] - T(diffuse_prior[c])) / T(diffuse_sigma);
-      prior[3 + c] = (p[3 + c] - T(f0_prior)) / T(f0_sigma);
+      r[c] = (p[c] - T(prior.diffuse[c])) / T(prior.diffuse_sigma);
+      r[3 + c] = (p[3 + c] - T(prior.f0[c])) / T(prior.f0_sigma);
     }
-    prior[6] = (p[6] - T(log_alpha_prior)) / T(log_alpha_sigma);
+    r[6] = (p[6] - T(prior.log_alpha)) / T(prior.log_alpha_sigma);
     return true;
   }
 };
@@ -85,26 +92,36 @@ float Lobe(const FitSample& s, float alpha, bool smith_g) {
 }
 
 // For a fixed alpha and rho_d, the best F0 per channel is linear least squares; used to pick a
-// starting alpha from a coarse grid so LM starts in the right basin.
-double GridCost(const std::vector<FitSample>& samples, const glm::vec3& rho, float alpha,
+// starting alpha from a coarse grid (prior included) so LM starts in the right basin.
+double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, float alpha,
                 bool smith_g, glm::vec3* f0) {
   glm::dvec3 num(0.0), den(0.0);
   for (const FitSample& s : samples) {
+    if (s.censored) continue;
     const double a = s.irradiance * Lobe(s, alpha, smith_g) * s.weight;
     for (int c = 0; c < 3; ++c) {
-      const double b = (s.radiance[c] - s.irradiance * rho[c] / kPi) * s.weight;
+      const double b = (s.radiance[c] - s.irradiance * prior.diffuse[c] / kPi) * s.weight;
       num[c] += a * b;
       den[c] += a * a;
     }
   }
-  for (int c = 0; c < 3; ++c) (*f0)[c] = den[c] > 0 ? float(std::max(0.0, num[c] / den[c])) : 0.0f;
+  const double f0_weight = 1.0 / (double(prior.f0_sigma) * prior.f0_sigma);
+  for (int c = 0; c < 3; ++c) {
+    (*f0)[c] = float(std::max(0.0, (num[c] + f0_weight * prior.f0[c]) / (den[c] + f0_weight)));
+  }
   double cost = 0;
   for (const FitSample& s : samples) {
     const float lobe = Lobe(s, alpha, smith_g);
     for (int c = 0; c < 3; ++c) {
-      const double r = (s.irradiance * (rho[c] / kPi + (*f0)[c] * lobe) - s.radiance[c]) * s.weight;
+      const double r = Residual(double(s.irradiance * (prior.diffuse[c] / kPi + (*f0)[c] * lobe)), s, c);
       cost += r * r;
     }
+  }
+  const double da = (std::log(alpha) - prior.log_alpha) / prior.log_alpha_sigma;
+  cost += da * da;
+  for (int c = 0; c < 3; ++c) {
+    const double df = ((*f0)[c] - prior.f0[c]) / prior.f0_sigma;
+    cost += df * df;
   }
   return cost;
 }
@@ -114,6 +131,19 @@ double GridCost(const std::vector<FitSample>& samples, const glm::vec3& rho, flo
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const glm::vec3& diffuse_estimate, const FitOptions& options) {
+  TexelPrior prior;
+  prior.diffuse = diffuse_estimate;
+  prior.f0 = glm::vec3(options.prior_f0);
+  prior.log_alpha = std::log(options.prior_alpha);
+  prior.diffuse_sigma = options.prior_diffuse_sigma;
+  prior.f0_sigma = options.prior_f0_sigma;
+  prior.log_alpha_sigma = options.prior_log_alpha_sigma;
+  return FitTexel(x, n, obs, count, photos, flash_intensity, prior, options);
+}
+
+TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
+                  const std::vector<PhotoGeometry>& photos, double flash_intensity,
+                  const TexelPrior& prior, const FitOptions& options) {
   std::vector<FitSample> samples;
   samples.reserve(count);
   for (size_t i = 0; i < count; ++i) {
@@ -124,21 +154,22 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
     // the diffuse samples while still letting them set F0 and alpha.
     samples.push_back({float(flash_intensity * g.n_dot_l / g.r2), g.n_dot_l, g.n_dot_v,
                        std::max(g.n_dot_h, 0.0f), obs[i].radiance,
-                       1.0f / (options.noise_floor + options.noise_relative * luminance)});
+                       g.n_dot_v * g.n_dot_v * g.n_dot_v / (options.noise_floor + options.noise_relative * luminance),
+                       obs[i].saturated != 0});
   }
   TexelFit fit;
   fit.samples = int(samples.size());
-  fit.material.diffuse_albedo = diffuse_estimate;
-  fit.material.specular_f0 = glm::vec3(options.prior_f0);
-  fit.material.alpha = options.prior_alpha;
+  fit.material.diffuse_albedo = prior.diffuse;
+  fit.material.specular_f0 = prior.f0;
+  fit.material.alpha = std::exp(prior.log_alpha);
   if (int(samples.size()) < options.min_samples) return fit;
 
-  float best_alpha = options.prior_alpha;
-  glm::vec3 best_f0(options.prior_f0);
+  float best_alpha = fit.material.alpha;
+  glm::vec3 best_f0 = prior.f0;
   double best_cost = std::numeric_limits<double>::max();
   for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
     glm::vec3 f0;
-    const double cost = GridCost(samples, diffuse_estimate, alpha, options.smith_g, &f0);
+    const double cost = GridCost(samples, prior, alpha, options.smith_g, &f0);
     if (cost < best_cost) {
       best_cost = cost;
       best_alpha = alpha;
@@ -148,17 +179,10 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
 
   using Solver = ceres::TinySolver<
       ceres::TinySolverAutoDiffFunction<TexelCost, Eigen::Dynamic, TexelCost::kParams>>;
-  TexelCost cost{&samples,
-                 options.smith_g,
-                 diffuse_estimate,
-                 options.prior_f0,
-                 std::log(options.prior_alpha),
-                 options.prior_diffuse_sigma,
-                 options.prior_f0_sigma,
-                 options.prior_log_alpha_sigma};
+  TexelCost cost{&samples, options.smith_g, prior};
   ceres::TinySolverAutoDiffFunction<TexelCost, Eigen::Dynamic, TexelCost::kParams> function(cost);
   Eigen::Matrix<double, TexelCost::kParams, 1> p;
-  p << diffuse_estimate.x, diffuse_estimate.y, diffuse_estimate.z, best_f0.x, best_f0.y,
+  p << prior.diffuse.x, prior.diffuse.y, prior.diffuse.z, best_f0.x, best_f0.y,
       best_f0.z, std::log(best_alpha);
   Solver solver;
   solver.options.max_num_iterations = options.max_iterations;
@@ -180,7 +204,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
     const float lobe = Lobe(s, m.alpha, options.smith_g);
     for (int c = 0; c < 3; ++c) {
       const double predicted = s.irradiance * (m.diffuse_albedo[c] / kPi + m.specular_f0[c] * lobe);
-      sum_sq += (predicted - s.radiance[c]) * (predicted - s.radiance[c]);
+      const double r = Residual(predicted, s, c) / s.weight;
+      sum_sq += r * r;
       sum_signal += s.radiance[c];
     }
   }
@@ -190,6 +215,39 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
   return fit;
 }
 
+namespace {
+
+// Median F0 (per channel) and log alpha of the fitted texels within `radius`: the second
+// pass's prior.
+TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits,
+                              size_t t, const FitOptions& options, const TexelPrior& base) {
+  const int res = atlas.resolution, r = options.neighbourhood_radius;
+  const uint32_t texel = atlas.texel_of_index[t];
+  const int cx = int(texel % res), cy = int(texel / res);
+  std::vector<float> channel[4];
+  for (int y = cy - r; y <= cy + r; ++y) {
+    for (int x = cx - r; x <= cx + r; ++x) {
+      const int k = atlas.Lookup(x, y);
+      if (k < 0 || fits[k].confidence <= 0) continue;
+      for (int c = 0; c < 3; ++c) channel[c].push_back(fits[k].material.specular_f0[c]);
+      channel[3].push_back(std::log(fits[k].material.alpha));
+    }
+  }
+  TexelPrior prior = base;
+  if (channel[3].size() < 3) return prior;
+  auto median = [](std::vector<float>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  for (int c = 0; c < 3; ++c) prior.f0[c] = median(channel[c]);
+  prior.log_alpha = median(channel[3]);
+  prior.f0_sigma = options.neighbourhood_f0_sigma;
+  prior.log_alpha_sigma = options.neighbourhood_log_alpha_sigma;
+  return prior;
+}
+
+}  // namespace
+
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
                           const std::vector<PhotoGeometry>& photos, double flash_intensity,
                           const Image& diffuse_estimate, const FitOptions& options,
@@ -197,6 +255,39 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   const int res = atlas.resolution;
+  auto base_prior = [&](size_t t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    TexelPrior prior;
+    prior.diffuse = diffuse_estimate.Rgb(int(texel % res), int(texel / res));
+    prior.f0 = glm::vec3(options.prior_f0);
+    prior.log_alpha = std::log(options.prior_alpha);
+    prior.diffuse_sigma = options.prior_diffuse_sigma;
+    prior.f0_sigma = options.prior_f0_sigma;
+    prior.log_alpha_sigma = options.prior_log_alpha_sigma;
+    return prior;
+  };
+  auto fit_pass = [&](const char* label, const std::function<TexelPrior(size_t)>& prior_of,
+                      std::vector<TexelFit>* fits) {
+    Progress progress(label, atlas.Count());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 256),
+                      [&](const tbb::blocked_range<size_t>& range) {
+      for (size_t t = range.begin(); t != range.end(); ++t) {
+        (*fits)[t] = FitTexel(atlas.positions[t], atlas.normals[t], samples.Begin(t),
+                              samples.CountAt(t), photos, flash_intensity, prior_of(t), options);
+      }
+      progress.Advance(range.size());
+    });
+    progress.Done();
+  };
+  std::vector<TexelFit> fits(atlas.Count());
+  fit_pass("texels fitted (pass 1: per texel)", base_prior, &fits);
+  if (options.neighbourhood_radius > 0) {
+    const std::vector<TexelFit> first = fits;
+    fit_pass("texels fitted (pass 2: neighbourhood prior)", [&](size_t t) {
+      return NeighbourhoodPrior(atlas, first, t, options, base_prior(t));
+    }, &fits);
+  }
+
   MaterialMaps maps;
   maps.diffuse_albedo = Image(res, res, 3);
   maps.specular_f0 = Image(res, res, 3);
@@ -204,39 +295,27 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
   maps.normal = Image(res, res, 3);
   maps.fit_error = Image(res, res, 1);
   maps.confidence = Image(res, res, 1);
-  std::vector<uint8_t> fitted(atlas.Count(), 0);
-  std::vector<float> errors(atlas.Count(), 0.0f);
-  Progress progress("texels fitted", atlas.Count());
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 256),
-                    [&](const tbb::blocked_range<size_t>& range) {
-    for (size_t t = range.begin(); t != range.end(); ++t) {
-      const uint32_t texel = atlas.texel_of_index[t];
-      const int x = int(texel % res), y = int(texel / res);
-      const TexelFit fit = FitTexel(atlas.positions[t], atlas.normals[t], samples.Begin(t),
-                                    samples.CountAt(t), photos, flash_intensity,
-                                    diffuse_estimate.Rgb(x, y), options);
-      maps.diffuse_albedo.SetRgb(x, y, fit.material.diffuse_albedo);
-      maps.specular_f0.SetRgb(x, y, fit.material.specular_f0);
-      maps.ggx_alpha.At(x, y, 0) = fit.material.alpha;
-      maps.normal.SetRgb(x, y, atlas.normals[t]);
-      maps.fit_error.At(x, y, 0) = fit.rms_error;
-      maps.confidence.At(x, y, 0) = fit.confidence;
-      fitted[t] = fit.samples >= options.min_samples;
-      errors[t] = fit.rms_error;
+  size_t fitted = 0;
+  double error_sum = 0;
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % res), y = int(texel / res);
+    const TexelFit& fit = fits[t];
+    maps.diffuse_albedo.SetRgb(x, y, fit.material.diffuse_albedo);
+    maps.specular_f0.SetRgb(x, y, fit.material.specular_f0);
+    maps.ggx_alpha.At(x, y, 0) = fit.material.alpha;
+    maps.normal.SetRgb(x, y, atlas.normals[t]);
+    maps.fit_error.At(x, y, 0) = fit.rms_error;
+    maps.confidence.At(x, y, 0) = fit.confidence;
+    if (fit.samples >= options.min_samples) {
+      ++fitted;
+      error_sum += fit.rms_error;
     }
-    progress.Advance(range.size());
-  });
-  progress.Done();
+  }
   if (summary) {
     summary->texels = atlas.Count();
-    summary->fitted = 0;
-    double error_sum = 0;
-    for (size_t t = 0; t < atlas.Count(); ++t) {
-      if (!fitted[t]) continue;
-      ++summary->fitted;
-      error_sum += errors[t];
-    }
-    summary->mean_rms_error = summary->fitted ? error_sum / summary->fitted : 0.0;
+    summary->fitted = fitted;
+    summary->mean_rms_error = fitted ? error_sum / double(fitted) : 0.0;
     summary->seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }

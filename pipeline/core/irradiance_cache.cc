@@ -37,6 +37,7 @@ glm::vec3 IrradianceCache::Compute(int texel) const {
   const glm::vec3 n = atlas_.normals[texel];
   const glm::vec3 origin = x + n * (scene_.Epsilon() * 4.0f);
   SampleSequence rng(0x1f2e3d4cull, uint64_t(texel));
+  LightSamplers seq(&rng);
   glm::vec3 sum(0.0f);
   if (light_.type == LightType::kArea) {
     // Stratified points on the rectangle: E = ∫ L cosθ_l cosθ_s / r² V dA.
@@ -46,8 +47,9 @@ glm::vec3 IrradianceCache::Compute(int texel) const {
     const float area = float(light_.size.x * light_.size.y);
     for (int j = 0; j < grid; ++j) {
       for (int i = 0; i < grid; ++i) {
-        const glm::vec3 p = c + ((i + rng.Uniform()) / grid - 0.5f) * float(light_.size.x) * u +
-                            ((j + rng.Uniform()) / grid - 0.5f) * float(light_.size.y) * w;
+        const glm::vec2 r = seq.light.Next();
+        const glm::vec3 p = c + ((i + r.x) / grid - 0.5f) * float(light_.size.x) * u +
+                            ((j + r.y) / grid - 0.5f) * float(light_.size.y) * w;
         const glm::vec3 to = p - x;
         const float d2 = glm::dot(to, to);
         const glm::vec3 l = to / std::sqrt(d2);
@@ -69,9 +71,11 @@ glm::vec3 IrradianceCache::Compute(int texel) const {
     glm::vec3 l;
     if (from_env) {
       float pdf;
-      l = env.Sample(rng.Uniform(), rng.Uniform(), &pdf);
+      const glm::vec2 r = seq.light.Next();
+      l = env.Sample(r.x, r.y, &pdf);
     } else {
-      l = SampleCosineHemisphere(n, rng.Uniform(), rng.Uniform());
+      const glm::vec2 r = seq.brdf.Next();
+      l = SampleCosineHemisphere(n, r.x, r.y);
     }
     const float cos_l = glm::dot(n, l);
     if (cos_l <= 0) continue;

@@ -183,6 +183,14 @@ struct Renderer::Impl {
                          m / (4.0f * n_dot_l * std::max(n_dot_v, 0.05f)));
   }
 
+  // Smooth, bright specular lobes (polished metal) reflect small bright parts of the scene
+  // sharply and need many more light samples than rough dielectrics to converge: up to 8x.
+  static int SpecularSampleCount(const Material& spec, int samples) {
+    const float strength = std::clamp((glm::dot(spec.specular_f0, kLuminance) - 0.04f) / 0.5f, 0.0f, 1.0f);
+    const float smoothness = std::clamp(1.0f - spec.alpha / 0.5f, 0.0f, 1.0f);
+    return int(float(samples) * (1.0f + 7.0f * strength * smoothness));
+  }
+
   // Shadowed irradiance at the surface point, from the per-texel cache (diffuse term).
   static glm::vec3 CachedIrradiance(const IrradianceCache& cache, const TexelFootprint& fp) {
     glm::vec3 e(0.0f);
@@ -208,7 +216,7 @@ struct Renderer::Impl {
   }
 
   glm::vec3 ShadeArea(const SurfacePoint& s, const TexelFootprint& fp, const Light& light,
-                      const IrradianceCache& cache, int samples, Random* rng,
+                      const IrradianceCache& cache, int samples, LightSamplers* seq,
                       const RenderOptions& o) const {
     const glm::vec3 diffuse =
         s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
@@ -229,17 +237,18 @@ struct Renderer::Impl {
     const glm::vec3 w = glm::cross(ln, u);
     const float area = float(light.size.x * light.size.y);
     glm::vec3 sum(0.0f);
-    const int half = std::max(1, samples / 2);
+    const int half = std::max(1, SpecularSampleCount(spec, samples) / 2);
     for (int k = 0; k < 2 * half; ++k) {
       const bool from_light = k < half;
       glm::vec3 l;
       if (from_light) {
-        const glm::vec3 p = c + (rng->Uniform() - 0.5f) * float(light.size.x) * u +
-                            (rng->Uniform() - 0.5f) * float(light.size.y) * w;
+        const glm::vec2 r = seq->light.Next();
+        const glm::vec3 p = c + (r.x - 0.5f) * float(light.size.x) * u +
+                            (r.y - 0.5f) * float(light.size.y) * w;
         l = glm::normalize(p - s.x);
       } else {
-        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, rng->Uniform(),
-                                                rng->Uniform()));
+        const glm::vec2 r = seq->brdf.Next();
+        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, r.x, r.y));
       }
       float t, edge;
       if (glm::dot(s.n, l) <= 0 || !HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) {
@@ -261,7 +270,7 @@ struct Renderer::Impl {
 
   glm::vec3 ShadeEnvironment(const SurfacePoint& s, const TexelFootprint& fp,
                              const EnvironmentMap& env, const IrradianceCache& cache,
-                             int samples, Random* rng, const RenderOptions& o) const {
+                             int samples, LightSamplers* seq, const RenderOptions& o) const {
     const glm::vec3 diffuse =
         s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
     if (o.method == RenderMethod::kIbr) {
@@ -277,16 +286,17 @@ struct Renderer::Impl {
     spec.diffuse_albedo = glm::vec3(0.0f);
     if (glm::dot(spec.specular_f0, kLuminance) <= 0) return diffuse;
     glm::vec3 sum(0.0f);
-    const int half = std::max(1, samples / 2);
+    const int half = std::max(1, SpecularSampleCount(spec, samples) / 2);
     for (int k = 0; k < 2 * half; ++k) {
       const bool from_env = k < half;
       glm::vec3 l;
       if (from_env) {
         float pdf;
-        l = env.Sample(rng->Uniform(), rng->Uniform(), &pdf);
+        const glm::vec2 r = seq->light.Next();
+        l = env.Sample(r.x, r.y, &pdf);
       } else {
-        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, rng->Uniform(),
-                                                rng->Uniform()));
+        const glm::vec2 r = seq->brdf.Next();
+        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, r.x, r.y));
       }
       const float cos_l = glm::dot(s.n, l);
       if (cos_l <= 0) continue;
@@ -316,7 +326,7 @@ struct Renderer::Impl {
   // Radiance along one camera ray; `alpha` receives 1 on a hit.
   glm::vec3 Trace(const glm::vec3& origin, const glm::vec3& dir, const Camera& view,
                   const Light& light, const IrradianceCache* cache, const RenderOptions& o,
-                  int env_samples, Random* rng, float* alpha) const {
+                  int env_samples, LightSamplers* seq, float* alpha) const {
     const RayHit hit = scene.Intersect(origin, dir);
     if (!hit.hit) {
       *alpha = 0;
@@ -346,9 +356,9 @@ struct Renderer::Impl {
       case LightType::kPoint:
         return ShadePoint(s, fp, glm::vec3(light.position), light.intensity, o);
       case LightType::kArea:
-        return ShadeArea(s, fp, light, *cache, env_samples, rng, o);
+        return ShadeArea(s, fp, light, *cache, env_samples, seq, o);
       case LightType::kEnvironment:
-        return ShadeEnvironment(s, fp, *light.environment, *cache, env_samples, rng, o);
+        return ShadeEnvironment(s, fp, *light.environment, *cache, env_samples, seq, o);
     }
     return glm::vec3(0.0f);
   }
@@ -375,6 +385,7 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < width; ++x) {
         Random rng(o.seed, uint64_t(y) * width + x);
+        LightSamplers seq(&rng);
         glm::vec3 color(0.0f);
         float alpha = 0, total = 0;
         // Stratified sub-pixel positions over the filter's 1.5 px footprint.
@@ -385,7 +396,7 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
             const float w = grid == 1 ? 1.0f : PixelFilterWeight(dx, dy);
             const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
             float a;
-            color += w * impl_->Trace(origin, dir, view, light, cache, o, per_ray, &rng, &a);
+            color += w * impl_->Trace(origin, dir, view, light, cache, o, per_ray, &seq, &a);
             alpha += w * a;
             total += w;
           }

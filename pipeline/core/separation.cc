@@ -94,7 +94,7 @@ glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observat
   values.reserve(count);
   for (size_t i = 0; i < count; ++i) {
     const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
-    if (g.n_dot_l <= 0) continue;
+    if (g.n_dot_l <= 0 || obs[i].saturated) continue;
     // rho = I pi r^2 / (E n.l): the Lambertian reading of the datasets' flash calibration.
     values.push_back({g.n_dot_h, g.n_dot_l, obs[i].radiance * float(kPi * g.r2 / (flash_intensity * g.n_dot_l))});
   }
@@ -198,9 +198,10 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
         if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold)) continue;
         // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
         const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
-        if (NearSaturated(photo, bx, by)) continue;
         if (!scene.Visible(x, n, photos[p].center)) continue;
-        local.push_back({uint32_t(t), {uint32_t(p), glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f))}});
+        const bool clipped = NearSaturated(photo, bx, by);
+        const glm::vec3 radiance = glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
+        local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped ? 1u : 0u}});
       }
       std::lock_guard<std::mutex> lock(merge);
       pending.insert(pending.end(), local.begin(), local.end());

@@ -76,7 +76,7 @@ class ByteReader {
 };
 
 constexpr char kAtlasMagic[8] = {'R', 'L', 'A', 'T', 'L', 'A', 'S', '1'};
-constexpr char kStackMagic[8] = {'R', 'L', 'S', 'A', 'M', 'P', 'L', '1'};
+constexpr char kStackMagic[8] = {'R', 'L', 'S', 'A', 'M', 'P', 'L', '2'};
 constexpr int kMaxResolution = 16384;
 
 void ReadMagic(ByteReader* reader, const char (&magic)[8], const char* what) {
@@ -227,7 +227,7 @@ void WriteSampleStack(const std::filesystem::path& path, const SampleStack& stac
 
 SampleStack ReadSampleStack(const std::filesystem::path& path, size_t expected_texels,
                             uint32_t photo_count) {
-  static_assert(sizeof(Observation) == 16, "Observation is stored as 16 bytes");
+  static_assert(sizeof(Observation) == 20, "Observation is stored as 20 bytes");
   ByteReader reader(ReadBinaryFile(path), path.string());
   ReadMagic(&reader, kStackMagic, "sample stack");
   uint64_t texels = 0, count = 0;
@@ -255,6 +255,7 @@ SampleStack ReadSampleStack(const std::filesystem::path& path, size_t expected_t
   reader.ExpectEnd();
   for (const Observation& o : stack.obs) {
     if (o.photo >= photo_count) Fail("{}: photo index {} out of range", path.string(), o.photo);
+    if (o.saturated > 1) Fail("{}: bad saturation flag", path.string());
     if (!std::isfinite(o.radiance.x + o.radiance.y + o.radiance.z)) {
       Fail("{}: non-finite sample", path.string());
     }

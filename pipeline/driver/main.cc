@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   // Tools that are stage executables of their own: forward the arguments untouched.
   const std::vector<std::string> tools = {"evaluate", "relight", "sfm", "mesh", "separate",
-                                          "fit", "bake"};
+                                          "fit", "bake", "export"};
   if (argc >= 2 && std::find(tools.begin(), tools.end(), argv[1]) != tools.end()) {
     try {
       std::vector<std::string> args(argv + 2, argv + argc);

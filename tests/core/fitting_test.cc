@@ -211,7 +211,8 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
     const Material m = maps.At(x, y);
     if (t == 5) {
       EXPECT_EQ(maps.confidence.At(x, y, 0), 0.0f);
-      EXPECT_EQ(m.alpha, FitOptions().prior_alpha);
+      // An under-sampled texel takes its well-fitted neighbours' values (second pass).
+      EXPECT_NEAR(m.alpha, truth.alpha, 0.1f * truth.alpha);
       continue;
     }
     EXPECT_NEAR(m.diffuse_albedo.x, 0.7f, 0.014f) << t;
