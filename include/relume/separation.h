@@ -17,7 +17,7 @@
 namespace relume {
 
 struct SeparationOptions {
-  int resolution = 512;          // atlas texels per side
+  int resolution = 1024;         // atlas texels per side
   float min_cosine = 0.1f;       // drop samples more grazing than this (n.v and n.l)
   float mask_threshold = 0.5f;   // mask value above which a pixel is object
   std::vector<std::string> held_out;  // photos left out (for validation)

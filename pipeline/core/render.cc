@@ -113,10 +113,10 @@ struct Renderer::Impl {
 
   // --- image-based (METHOD §4–5) -------------------------------------------------------
 
-  // Halfway-vector blending: M̂(h) = Σ w_i M_i / Σ w_i, w_i = 1 / (1 - (h.h_i)^α_w) - 1.
-  glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent) const {
-    glm::vec3 sum(0.0f);
-    float total = 0.0f;
+  // Calls fn(bilinear weight, halfway vector h_i, microfacet sample M_i) for every photo
+  // sample of the texels under the footprint.
+  template <typename Fn>
+  void ForEachSample(const TexelFootprint& fp, const Fn& fn) const {
     for (int k = 0; k < fp.count; ++k) {
       const int t = fp.index[k];
       const glm::vec3& tx = bundle.atlas.positions[t];
@@ -124,17 +124,26 @@ struct Renderer::Impl {
       const Observation* obs = bundle.ibr_samples.Begin(t);
       const size_t count = bundle.ibr_samples.CountAt(t);
       for (size_t i = 0; i < count; ++i) {
-        const SampleGeometry g = ObservationGeometry(tx, tn, photos[obs[i].photo]);
-        const float c = std::min(std::max(0.0f, glm::dot(h, g.h)), 0.999999f);
-        const float w = fp.weight[k] * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
-        sum += w * obs[i].radiance;
-        total += w;
+        fn(fp.weight[k], ObservationGeometry(tx, tn, photos[obs[i].photo]).h, obs[i].radiance);
       }
     }
+  }
+
+  // Halfway-vector blending: M̂(h) = Σ w_i M_i / Σ w_i, w_i = 1 / (1 - (h.h_i)^α_w) - 1.
+  glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent) const {
+    glm::vec3 sum(0.0f);
+    float total = 0.0f;
+    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& m) {
+      const float c = std::min(std::max(0.0f, glm::dot(h, h_i)), 0.999999f);
+      const float w = bilinear * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
+      sum += w * m;
+      total += w;
+    });
     return total > 0 ? sum / total : glm::vec3(0.0f);
   }
 
-  // Σ_i M_i L(l'_i) / Σ_i D(h_i), l'_i = v reflected across photo i's halfway vector (§5).
+  // Σ_i M_i L(l'_i) / Σ_i D(h_i), l'_i = v reflected across photo i's halfway vector (§5);
+  // D(h_i) = M_i / F0, on luminance.
   template <typename RadianceFn>
   glm::vec3 ReflectedSamples(const SurfacePoint& s, const TexelFootprint& fp,
                              const RadianceFn& radiance) const {
@@ -142,23 +151,14 @@ struct Renderer::Impl {
     if (f0 <= 1e-4f) return glm::vec3(0.0f);
     glm::vec3 sum(0.0f);
     float d_sum = 0.0f;
-    for (int k = 0; k < fp.count; ++k) {
-      const int t = fp.index[k];
-      const glm::vec3& tx = bundle.atlas.positions[t];
-      const glm::vec3& tn = bundle.atlas.normals[t];
-      const Observation* obs = bundle.ibr_samples.Begin(t);
-      const size_t count = bundle.ibr_samples.CountAt(t);
-      for (size_t i = 0; i < count; ++i) {
-        const SampleGeometry g = ObservationGeometry(tx, tn, photos[obs[i].photo]);
-        const glm::vec3 m = glm::max(obs[i].radiance, glm::vec3(0.0f));
-        const float d = glm::dot(m, kLuminance) / f0;
-        if (d <= 0) continue;
-        const glm::vec3 l = Reflect(s.v, g.h);
-        if (glm::dot(l, s.n) <= 0) continue;
-        sum += fp.weight[k] * m * radiance(l);
-        d_sum += fp.weight[k] * d;
-      }
-    }
+    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& sample) {
+      const glm::vec3 m = glm::max(sample, glm::vec3(0.0f));
+      const float d = glm::dot(m, kLuminance) / f0;
+      const glm::vec3 l = Reflect(s.v, h_i);
+      if (d <= 0 || glm::dot(l, s.n) <= 0) return;
+      sum += bilinear * m * radiance(l);
+      d_sum += bilinear * d;
+    });
     return d_sum > 0 ? sum / d_sum : glm::vec3(0.0f);
   }
 

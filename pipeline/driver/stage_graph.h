@@ -14,7 +14,7 @@ struct RunOptions {
   std::string import_mesh;
   std::string from, to, only;
   bool force = false;
-  int resolution = 512;
+  int resolution = 1024;
   std::string lights;  // relight's light file; default: SHOOT/lights.json when present
   std::string method = "ibr";
 

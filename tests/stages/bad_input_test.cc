@@ -2,10 +2,6 @@
 // earlier results left intact (no half-written stage, no staging folder left behind).
 //
 // Shares pipeline_test's base workspace (built once under a lock) and works on copies.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +16,7 @@
 #include "relume/image.h"
 #include "relume/json_io.h"
 #include "relume/mesh.h"
+#include "stage_runner.h"
 #include "test_paths.h"
 
 namespace relume {
@@ -27,84 +24,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Suzanne() {
-  const fs::path sample = testing::SampleShoot();
-  if (fs::exists(sample / "truth" / "mesh.obj") && fs::exists(sample / "truth" / "cameras.json") &&
-      fs::exists(sample / "truth" / "eval" / "view0_flash.exr")) {
-    return sample;
-  }
-  return testing::SharedDataset("suzanne_dielectric");
-}
-
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-Result Exec(const std::string& program, const std::vector<std::string>& args,
-            const fs::path& log_dir) {
-  static int counter = 0;
-  const fs::path log = log_dir / ("run-" + std::to_string(getpid()) + "-" +
-                                  std::to_string(counter++) + ".log");
-  std::string command = Quote((testing::BinDir() / program).string());
-  for (const std::string& a : args) command += " " + Quote(a);
-  command += " > " + Quote(log.string()) + " 2>&1";
-  const int rc = std::system(command.c_str());
-  Result r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  fs::remove(log);
-  return r;
-}
-
-std::vector<std::string> RunArgs(const fs::path& shoot, const fs::path& ws, const fs::path& truth,
-                                 const std::vector<std::string>& extra = {},
-                                 const fs::path& mesh = {}) {
-  std::vector<std::string> args = {"run", shoot.string(), "--workspace", ws.string(),
-                                   "--import-cameras", (truth / "cameras.json").string(),
-                                   "--import-mesh",
-                                   (mesh.empty() ? truth / "mesh.obj" : mesh).string(),
-                                   "--resolution", "128"};
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
-}
-
-// The same base workspace as pipeline_test (same tag, same lock).
-fs::path BaseWorkspace() {
-  static fs::path cached;
-  if (!cached.empty()) return cached;
-  // Keyed by the build (executables' times): stage keys do not change when only code does.
-  std::string id = testing::BinDir().string() + "|" + Suzanne().string();
-  for (const char* exe : {"relume", "relume_sfm", "relume_mesh", "relume_separate", "relume_fit",
-                          "relume_bake"}) {
-    id += "|" + std::to_string(
-                    fs::last_write_time(testing::BinDir() / exe).time_since_epoch().count());
-  }
-  const std::string tag = Sha256Hex(id).substr(0, 12);
-  const fs::path base = fs::temp_directory_path() / ("relume-test-base-" + tag);
-  const fs::path lock = fs::temp_directory_path() / ("relume-test-base-" + tag + ".lock");
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  EXPECT_GE(fd, 0);
-  ::flock(fd, LOCK_EX);
-  fs::create_directories(base);
-  const fs::path truth = Suzanne() / "truth";
-  const Result r =
-      Exec("relume", RunArgs(Suzanne() / "shoot", base / "ws", truth, {"--to", "bake"}), base);
-  ::flock(fd, LOCK_UN);
-  ::close(fd);
-  EXPECT_EQ(r.status, 0) << r.output;
-  if (r.status == 0) cached = base / "ws";
-  return base / "ws";
-}
+using testing::BaseWorkspace;
+using testing::Exec;
+using testing::Result;
+using testing::RunArgs;
+using testing::Suzanne;
 
 bool Mentions(const Result& r, const std::string& what) {
   return r.output.find(what) != std::string::npos;

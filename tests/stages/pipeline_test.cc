@@ -4,10 +4,6 @@
 // One base workspace (a run on the suzanne shoot at --resolution 128, imported truth cameras
 // and mesh) is built once per build tree and shared, under a file lock, by every test here and
 // in bad_input_test; each test works on its own copy.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -23,6 +19,7 @@
 #include "relume/bundle.h"
 #include "relume/files.h"
 #include "relume/json_io.h"
+#include "stage_runner.h"
 #include "test_paths.h"
 
 namespace relume {
@@ -30,84 +27,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The suzanne shoot and truth: the project's sample when complete, else the shared dataset.
-fs::path Suzanne() {
-  const fs::path sample = testing::SampleShoot();
-  if (fs::exists(sample / "truth" / "mesh.obj") && fs::exists(sample / "truth" / "cameras.json") &&
-      fs::exists(sample / "truth" / "eval" / "view0_flash.exr")) {
-    return sample;
-  }
-  return testing::SharedDataset("suzanne_dielectric");
-}
+using testing::BaseWorkspace;
+using testing::Exec;
+using testing::Result;
+using testing::Suzanne;
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs BinDir()/program with `args`, stdout and stderr captured together.
-Result Exec(const std::string& program, const std::vector<std::string>& args,
-           const fs::path& log_dir) {
-  static int counter = 0;
-  const fs::path log = log_dir / ("run-" + std::to_string(getpid()) + "-" +
-                                  std::to_string(counter++) + ".log");
-  std::string command = Quote((testing::BinDir() / program).string());
-  for (const std::string& a : args) command += " " + Quote(a);
-  command += " > " + Quote(log.string()) + " 2>&1";
-  const int rc = std::system(command.c_str());
-  Result r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + WTERMSIG(rc);
-  std::ifstream in(log);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  r.output = ss.str();
-  fs::remove(log);
-  return r;
-}
-
+// `relume run` arguments: truth beside the shoot, --to bake unless told, then `extra`.
 std::vector<std::string> RunArgs(const fs::path& shoot, const fs::path& ws,
                                  const std::vector<std::string>& extra = {},
                                  bool to_bake = true, const std::string& resolution = "128") {
-  const fs::path truth = shoot.parent_path() / "truth";
-  std::vector<std::string> args = {"run", shoot.string(), "--workspace", ws.string(),
-                                   "--import-cameras", (truth / "cameras.json").string(),
-                                   "--import-mesh", (truth / "mesh.obj").string(),
-                                   "--resolution", resolution};
-  if (to_bake) args.insert(args.end(), {"--to", "bake"});
-  args.insert(args.end(), extra.begin(), extra.end());
-  return args;
-}
-
-// The shared base workspace, built (or found up to date) under a lock.
-fs::path BaseWorkspace() {
-  static fs::path cached;
-  if (!cached.empty()) return cached;
-  // Keyed by the build (executables' times): stage keys do not change when only code does.
-  std::string id = testing::BinDir().string() + "|" + Suzanne().string();
-  for (const char* exe : {"relume", "relume_sfm", "relume_mesh", "relume_separate", "relume_fit",
-                          "relume_bake"}) {
-    id += "|" + std::to_string(
-                    fs::last_write_time(testing::BinDir() / exe).time_since_epoch().count());
-  }
-  const std::string tag = Sha256Hex(id).substr(0, 12);
-  const fs::path base = fs::temp_directory_path() / ("relume-test-base-" + tag);
-  const fs::path lock = fs::temp_directory_path() / ("relume-test-base-" + tag + ".lock");
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  EXPECT_GE(fd, 0);
-  ::flock(fd, LOCK_EX);
-  fs::create_directories(base);
-  const Result r = Exec("relume", RunArgs(Suzanne() / "shoot", base / "ws"), base);
-  ::flock(fd, LOCK_UN);
-  ::close(fd);
-  EXPECT_EQ(r.status, 0) << r.output;
-  if (r.status == 0) cached = base / "ws";
-  return base / "ws";
+  std::vector<std::string> rest;
+  if (to_bake) rest = {"--to", "bake"};
+  rest.insert(rest.end(), extra.begin(), extra.end());
+  return testing::RunArgs(shoot, ws, shoot.parent_path() / "truth", rest, {}, resolution);
 }
 
 // A private copy of the base workspace.
