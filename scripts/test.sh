@@ -5,5 +5,10 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 "$ROOT/scripts/install-deps.sh"
 "$ROOT/scripts/build.sh"
+# The Khronos glTF validator (npm) for export_test; without npm that check is skipped.
+if command -v npm >/dev/null 2>&1 && [ ! -d "$ROOT/build/node_modules/gltf-validator" ]; then
+  npm install --silent --no-save --no-audit --no-fund --prefix "$ROOT/build" gltf-validator \
+    || echo "test.sh: gltf-validator could not be installed; export_test skips validation"
+fi
 cd "$ROOT/build"
 ctest --output-on-failure -j2
