@@ -24,7 +24,8 @@ class StageRun {
  public:
   // `inputs` are files or folders; a folder that holds a record.json (an earlier stage's
   // output) is represented by that record, which lists its outputs' checksums.
-  StageRun(fs::path workspace, std::string stage, Json parameters, std::vector<fs::path> inputs);
+  StageRun(fs::path workspace, std::string stage, Json parameters,
+           const std::vector<fs::path>& inputs);
   ~StageRun();  // removes the staging folder unless committed
 
   bool UpToDate() const;

@@ -72,7 +72,7 @@ void RecoverWorkspace(const fs::path& workspace) {
 }
 
 StageRun::StageRun(fs::path workspace, std::string stage, Json parameters,
-                   std::vector<fs::path> inputs)
+                   const std::vector<fs::path>& inputs)
     : workspace_(std::move(workspace)),
       stage_(std::move(stage)),
       parameters_(std::move(parameters)),
