@@ -15,8 +15,9 @@ namespace relume {
 
 class EnvironmentMap {
  public:
-  // Loads an EXR (or any float image); refuses NaN, Inf, negative values and absurd sizes,
-  // naming the file. `strength` multiplies the radiance.
+  // Loads an EXR (or any float image); refuses NaN, Inf, negative values beyond lossy
+  // compression's ringing (tiny negatives are set to zero) and absurd sizes, naming the file.
+  // `strength` multiplies the radiance.
   static EnvironmentMap Load(const std::filesystem::path& path, float strength = 1.0f);
   explicit EnvironmentMap(Image radiance);
 

@@ -1,6 +1,7 @@
 // Image comparison inside a mask: PSNR on sRGB values clipped to [0,1] (PSNR-L), PSNR on
 // linear values (PSNR-H, peak = the truth's maximum inside the mask), and SSIM (Wang et al.
-// 2004, 11x11 Gaussian window, sigma 1.5, on sRGB luminance... per channel mean).
+// 2004, 11x11 Gaussian window, sigma 1.5, on the clipped sRGB values, averaged over channels
+// and the masked pixels). PSNRs are capped at 100 dB.
 #pragma once
 
 #include <vector>

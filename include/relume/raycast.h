@@ -14,7 +14,7 @@ struct RayHit {
   bool hit = false;
   uint32_t face = 0;
   float u = 0, v = 0;  // barycentrics, Embree convention
-  float distance = 0;
+  float distance = 0;  // the ray parameter t (a distance for unit directions)
 };
 
 class RayScene {
