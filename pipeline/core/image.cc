@@ -315,7 +315,12 @@ void WriteImage(const fs::path& path, const Image& image, bool full_float) {
       image.width, image.height, channels,
       exr ? (full_float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) : OIIO::TypeDesc::UINT8);
   SetChannelNames(&spec);
-  if (exr) spec.attribute("compression", "zip");
+  if (exr) {
+    spec.attribute("compression", "zip");
+    // OpenImageIO stamps the write time otherwise: same pixels must give the same bytes
+    // (bit-identical bundles, up-to-date checks by checksum).
+    spec.attribute("DateTime", "1970:01:01 00:00:00");
+  }
   if (jpeg) spec.attribute("Compression", "jpeg:95");
   if (!exr) {
     spec.attribute("oiio:ColorSpace", "sRGB");

@@ -1,0 +1,38 @@
+// Same inputs and parameters give a bit-identical bundle: two independent runs into two
+// workspaces must list the same files with the same SHA-256 in their manifests.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "relume/json_io.h"
+#include "stage_runner.h"
+#include "test_paths.h"
+
+namespace relume {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::Exec;
+using testing::Result;
+
+TEST(Determinism, TwoRunsGiveTheSameBundle) {
+  const fs::path suzanne = testing::Suzanne();
+  if (suzanne.empty()) GTEST_SKIP() << "no suzanne shoot";
+  const fs::path dir = testing::TempDir("determinism");
+  Json files[2];
+  for (int run = 0; run < 2; ++run) {
+    const fs::path ws = dir / ("ws" + std::to_string(run));
+    const Result r = Exec("relume",
+                          testing::RunArgs(suzanne / "shoot", ws, suzanne / "truth",
+                                           {"--to", "bake"}, {}, "64"),
+                          dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    files[run] = ReadJsonFile(ws / "bundle" / "manifest.json").at("files");
+  }
+  ASSERT_FALSE(files[0].empty());
+  EXPECT_EQ(files[0].dump(), files[1].dump());
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace relume
