@@ -46,6 +46,9 @@ struct TexelPrior {
   float diffuse_sigma = 0.2f, f0_sigma = 0.2f, log_alpha_sigma = 1.5f;
 };
 
+// The options' dielectric prior around a diffuse estimate (the first pass's prior).
+TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options);
+
 struct TexelFit {
   Material material;
   float rms_error = 0;   // RMS of residuals relative to the measured radiance scale

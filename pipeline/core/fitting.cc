@@ -131,14 +131,19 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const glm::vec3& diffuse_estimate, const FitOptions& options) {
+  return FitTexel(x, n, obs, count, photos, flash_intensity,
+                  DielectricPrior(diffuse_estimate, options), options);
+}
+
+TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options) {
   TexelPrior prior;
-  prior.diffuse = diffuse_estimate;
+  prior.diffuse = diffuse;
   prior.f0 = glm::vec3(options.prior_f0);
   prior.log_alpha = std::log(options.prior_alpha);
   prior.diffuse_sigma = options.prior_diffuse_sigma;
   prior.f0_sigma = options.prior_f0_sigma;
   prior.log_alpha_sigma = options.prior_log_alpha_sigma;
-  return FitTexel(x, n, obs, count, photos, flash_intensity, prior, options);
+  return prior;
 }
 
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
@@ -257,14 +262,7 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
   const int res = atlas.resolution;
   auto base_prior = [&](size_t t) {
     const uint32_t texel = atlas.texel_of_index[t];
-    TexelPrior prior;
-    prior.diffuse = diffuse_estimate.Rgb(int(texel % res), int(texel / res));
-    prior.f0 = glm::vec3(options.prior_f0);
-    prior.log_alpha = std::log(options.prior_alpha);
-    prior.diffuse_sigma = options.prior_diffuse_sigma;
-    prior.f0_sigma = options.prior_f0_sigma;
-    prior.log_alpha_sigma = options.prior_log_alpha_sigma;
-    return prior;
+    return DielectricPrior(diffuse_estimate.Rgb(int(texel % res), int(texel / res)), options);
   };
   auto fit_pass = [&](const char* label, const std::function<TexelPrior(size_t)>& prior_of,
                       std::vector<TexelFit>* fits) {
