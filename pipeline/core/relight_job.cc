@@ -39,7 +39,12 @@ Json RenderFlags::ToJson() const {
 
 void WriteRendering(const std::filesystem::path& dir, const std::string& stem, const Image& rgba) {
   WriteImage(dir / (stem + ".exr"), rgba);
-  WriteImage(dir / (stem + ".png"), rgba);
+  // The PNG is for looking at: opaque, so an environment stays visible behind the object.
+  Image rgb(rgba.width, rgba.height, 3);
+  for (int y = 0; y < rgba.height; ++y) {
+    for (int x = 0; x < rgba.width; ++x) rgb.SetRgb(x, y, rgba.Rgb(x, y));
+  }
+  WriteImage(dir / (stem + ".png"), rgb);
 }
 
 }  // namespace relume
