@@ -215,6 +215,51 @@ struct Renderer::Impl {
     return true;
   }
 
+  // A light seen along a direction: its radiance (zero where the direction misses it), the
+  // density with which the light's own sampler picks that direction, and how far a shadow ray
+  // must stay free.
+  struct LightQuery {
+    glm::vec3 radiance{0.0f};
+    float pdf = 0.0f;
+    float t_max = 0.0f;
+  };
+
+  // Fitted specular reflection of one light: half the samples from the light
+  // (`sample_light`), half from GGX visible normals, combined with the balance heuristic,
+  // each with an Embree shadow ray. Polished metal gets more samples (SpecularSampleCount).
+  template <typename SampleLight, typename QueryLight>
+  glm::vec3 SampledSpecular(const SurfacePoint& s, int samples, LightSamplers* seq,
+                            const RenderOptions& o, const SampleLight& sample_light,
+                            const QueryLight& query) const {
+    Material spec = s.material;
+    spec.diffuse_albedo = glm::vec3(0.0f);
+    glm::vec3 sum(0.0f);
+    const int half = std::max(1, SpecularSampleCount(spec, samples) / 2);
+    for (int k = 0; k < 2 * half; ++k) {
+      const bool from_light = k < half;
+      glm::vec3 l;
+      if (from_light) {
+        l = sample_light(seq->light.Next());
+      } else {
+        const glm::vec2 r = seq->brdf.Next();
+        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, r.x, r.y));
+      }
+      const float cos_l = glm::dot(s.n, l);
+      if (cos_l <= 0) continue;
+      const LightQuery light = query(l);
+      if (light.pdf <= 0 && light.radiance == glm::vec3(0.0f)) continue;
+      const float p_brdf = GgxReflectionPdf(s.n, s.v, l, spec.alpha);
+      const float pdf = from_light ? light.pdf : p_brdf;
+      if (pdf <= 0) continue;
+      if (o.shadows &&
+          scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, light.t_max)) {
+        continue;
+      }
+      sum += EvalBrdf(spec, s.n, l, s.v, o.terms) * light.radiance * cos_l / (light.pdf + p_brdf);
+    }
+    return sum / float(half);
+  }
+
   glm::vec3 ShadeArea(const SurfacePoint& s, const TexelFootprint& fp, const Light& light,
                       const IrradianceCache& cache, int samples, LightSamplers* seq,
                       const RenderOptions& o) const {
@@ -230,42 +275,23 @@ struct Renderer::Impl {
         return glm::vec3(float(light.radiance) * std::exp(-outside * outside * 8.0f));
       });
     }
-    // Fitted specular: light sampling and GGX sampling with the balance heuristic.
-    Material spec = s.material;
-    spec.diffuse_albedo = glm::vec3(0.0f);
-    const glm::vec3 c(light.center), ln(light.normal), u(light.u_axis);
-    const glm::vec3 w = glm::cross(ln, u);
+    // Fitted specular: the rectangle's radiance where a sampled direction meets it.
+    const glm::vec3 ln(light.normal);
     const float area = float(light.size.x * light.size.y);
-    glm::vec3 sum(0.0f);
-    const int half = std::max(1, SpecularSampleCount(spec, samples) / 2);
-    for (int k = 0; k < 2 * half; ++k) {
-      const bool from_light = k < half;
-      glm::vec3 l;
-      if (from_light) {
-        const glm::vec2 r = seq->light.Next();
-        const glm::vec3 p = c + (r.x - 0.5f) * float(light.size.x) * u +
-                            (r.y - 0.5f) * float(light.size.y) * w;
-        l = glm::normalize(p - s.x);
-      } else {
-        const glm::vec2 r = seq->brdf.Next();
-        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, r.x, r.y));
-      }
-      float t, edge;
-      if (glm::dot(s.n, l) <= 0 || !HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) {
-        continue;
-      }
-      const float cos_light = -glm::dot(ln, l);
-      const float p_light = t * t / (area * cos_light);
-      const float p_brdf = GgxReflectionPdf(s.n, s.v, l, spec.alpha);
-      const float pdf = from_light ? p_light : p_brdf;
-      if (pdf <= 0) continue;
-      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, t * 0.999f)) {
-        continue;
-      }
-      sum += EvalBrdf(spec, s.n, l, s.v, o.terms) * float(light.radiance) * glm::dot(s.n, l) /
-             (p_light + p_brdf);
-    }
-    return diffuse + sum / float(half);
+    return diffuse + SampledSpecular(s, samples, seq, o,
+        [&](glm::vec2 r) {
+          const glm::vec3 p = glm::vec3(light.center) +
+                              (r.x - 0.5f) * float(light.size.x) * glm::vec3(light.u_axis) +
+                              (r.y - 0.5f) * float(light.size.y) * glm::cross(ln, glm::vec3(light.u_axis));
+          return glm::normalize(p - s.x);
+        },
+        [&](const glm::vec3& l) {
+          float t, edge;
+          if (!HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) return LightQuery{};
+          // Area density t^2 / (A cos) converted to solid angle.
+          return LightQuery{glm::vec3(float(light.radiance)),
+                            t * t / (area * -glm::dot(ln, l)), t * 0.999f};
+        });
   }
 
   glm::vec3 ShadeEnvironment(const SurfacePoint& s, const TexelFootprint& fp,
@@ -280,35 +306,14 @@ struct Renderer::Impl {
       return diffuse +
              ReflectedSamples(s, fp, [&](const glm::vec3& l) { return env.Lookup(l, level); });
     }
-    // Fitted specular: environment (luminance) and GGX visible-normal sampling, balance
-    // heuristic, Embree visibility for every sample.
-    Material spec = s.material;
-    spec.diffuse_albedo = glm::vec3(0.0f);
-    if (glm::dot(spec.specular_f0, kLuminance) <= 0) return diffuse;
-    glm::vec3 sum(0.0f);
-    const int half = std::max(1, SpecularSampleCount(spec, samples) / 2);
-    for (int k = 0; k < 2 * half; ++k) {
-      const bool from_env = k < half;
-      glm::vec3 l;
-      if (from_env) {
-        float pdf;
-        const glm::vec2 r = seq->light.Next();
-        l = env.Sample(r.x, r.y, &pdf);
-      } else {
-        const glm::vec2 r = seq->brdf.Next();
-        l = Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, spec.alpha, r.x, r.y));
-      }
-      const float cos_l = glm::dot(s.n, l);
-      if (cos_l <= 0) continue;
-      const float pe = env.Pdf(l), pb = GgxReflectionPdf(s.n, s.v, l, spec.alpha);
-      const float pdf = from_env ? pe : pb;
-      if (pdf <= 0) continue;
-      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, 1e30f)) {
-        continue;
-      }
-      sum += EvalBrdf(spec, s.n, l, s.v, o.terms) * env.Lookup(l, 0.0f) * cos_l / (pe + pb);
-    }
-    return diffuse + sum / float(half);
+    // Fitted specular: the map's luminance as the light's sampling density.
+    if (glm::dot(s.material.specular_f0, kLuminance) <= 0) return diffuse;
+    return diffuse + SampledSpecular(s, samples, seq, o,
+        [&](glm::vec2 r) {
+          float pdf;
+          return env.Sample(r.x, r.y, &pdf);
+        },
+        [&](const glm::vec3& l) { return LightQuery{env.Lookup(l, 0.0f), env.Pdf(l), 1e30f}; });
   }
 
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
