@@ -16,10 +16,12 @@ struct SparsePoint {
   glm::dvec3 color{0.0};  // 0..255
   double error = 0;
   int track_length = 0;
+  std::vector<uint32_t> track_images;  // COLMAP image ids of the photos that observe it
 };
 
 struct ColmapModel {
   CameraSet cameras;  // one entry per registered image, intrinsics resolved
+  std::vector<uint32_t> image_ids;  // COLMAP's id of each entry of `cameras` (empty when unknown)
   std::vector<SparsePoint> points;
 };
 

@@ -294,7 +294,10 @@ std::vector<SparsePoint> ReadPointsText(const fs::path& path) {
     }
     p.error = ParseNumber<double>(tok[7], where, "error");
     p.track_length = static_cast<int>((tok.size() - 8) / 2);
-    points.push_back(p);
+    for (size_t k = 8; k < tok.size(); k += 2) {
+      p.track_images.push_back(ParseNumber<uint32_t>(tok[k], where, "track image id"));
+    }
+    points.push_back(std::move(p));
   });
   return points;
 }
@@ -426,9 +429,13 @@ std::vector<SparsePoint> ReadPointsBinary(const fs::path& path) {
     for (int k = 0; k < 3; ++k) p.color[k] = in.Read<uint8_t>("rgb");
     p.error = in.ReadDouble("error");
     const uint64_t track = in.ReadCount("track elements", 8);  // image_id, point2D_idx
-    in.Skip(track * 8, "track");
     p.track_length = static_cast<int>(std::min<uint64_t>(track, INT32_MAX));
-    points.push_back(p);
+    p.track_images.reserve(track);
+    for (uint64_t k = 0; k < track; ++k) {
+      p.track_images.push_back(in.Read<uint32_t>("track image_id"));
+      in.Read<uint32_t>("track point2D_idx");
+    }
+    points.push_back(std::move(p));
   }
   in.ExpectEnd();
   return points;
@@ -462,8 +469,17 @@ ColmapModel Assemble(const fs::path& folder, const std::vector<RawCamera>& raw_c
     model.cameras.cameras.push_back(std::move(cam));
   }
   // File order is unordered_map order in COLMAP's writer; names are the stable key.
-  std::sort(model.cameras.cameras.begin(), model.cameras.cameras.end(),
-            [](const Camera& a, const Camera& b) { return a.image_name < b.image_name; });
+  std::vector<size_t> order(raw_images.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return model.cameras.cameras[a].image_name < model.cameras.cameras[b].image_name;
+  });
+  CameraSet sorted;
+  for (size_t i : order) {
+    sorted.cameras.push_back(std::move(model.cameras.cameras[i]));
+    model.image_ids.push_back(raw_images[i].id);
+  }
+  model.cameras = std::move(sorted);
   model.points = std::move(points);
   return model;
 }

@@ -1,60 +1,181 @@
 // relume_sfm: the cameras of a shoot, imported (relume/datasets JSON, COLMAP model folder,
 // Metashape XML) or computed by running COLMAP. Writes WS/sfm/cameras.json.
+#include <map>
+#include <unordered_map>
+
 #include <spdlog/spdlog.h>
 
 #include "relume/colmap_model.h"
 #include "relume/colmap_sfm.h"
 #include "relume/error.h"
+#include "relume/exif.h"
+#include "relume/metric_scale.h"
 #include "relume/separation.h"
 #include "relume/shoot.h"
 #include "relume/stage.h"
 
+namespace {
+
+struct ScaleOptions {
+  std::string source = "auto";  // auto | subject-distance | camera-distance | reference | none
+  double camera_distance_m = 0;
+  std::string reference;
+
+  void Check() const {
+    if (source != "auto" && source != "subject-distance" && source != "camera-distance" &&
+        source != "reference" && source != "none") {
+      relume::Fail("--scale '{}' is not auto, subject-distance, camera-distance, reference or none",
+                   source);
+    }
+    if (source == "camera-distance" && !(camera_distance_m > 0)) {
+      relume::Fail("--scale camera-distance needs --camera-distance METRES (> 0)");
+    }
+    if (source == "reference" && reference.empty()) {
+      relume::Fail("--scale reference needs --scale-reference FILE (cameras in metres)");
+    }
+  }
+};
+
+// Gives COLMAP's model (arbitrary units) metres, from the source the user chose; "auto" takes
+// reference cameras or a known distance when given, else the photos' EXIF focus distances.
+relume::MetricScale ChooseScale(const ScaleOptions& o, const relume::ColmapModel& model,
+                                const relume::Shoot& shoot) {
+  const auto& cameras = model.cameras.cameras;
+  if (o.source == "reference" || (o.source == "auto" && !o.reference.empty())) {
+    return relume::ScaleFromReference(model, relume::ReadCameras(o.reference));
+  }
+  if (o.source == "camera-distance" || (o.source == "auto" && o.camera_distance_m > 0)) {
+    return relume::ScaleFromFocusDistances(
+        model, std::vector<double>(cameras.size(), o.camera_distance_m), "camera_distance");
+  }
+  if (o.source == "none") return {"none", {}, 0, 0};
+  std::vector<double> focus;
+  for (const relume::Camera& c : cameras) {
+    focus.push_back(relume::ReadPhotoExif(shoot.ImagePath(c.image_name)).subject_distance_m);
+  }
+  try {
+    return relume::ScaleFromFocusDistances(model, focus, "subject_distance");
+  } catch (const relume::Error& e) {
+    if (o.source != "auto") throw;
+    spdlog::warn(
+        "no metric scale: {}; the flash falloff will be wrong. Give --camera-distance "
+        "or --scale-reference",
+        e.what());
+    return {"none", {}, 0, 0};
+  }
+}
+
+// Per photo: registered or not, and for COLMAP's model the observations and the mean
+// reprojection error of the points it sees (COLMAP keeps one error per point: the mean over
+// its track, so this is the mean of those means).
+relume::Json Registration(const relume::Shoot& shoot, const relume::CameraSet& cameras,
+                          const relume::ColmapModel* model) {
+  std::map<std::string, std::pair<int, double>> seen;  // name -> (observations, error sum)
+  if (model != nullptr && model->image_ids.size() == model->cameras.cameras.size()) {
+    std::unordered_map<uint32_t, std::string> name_of;
+    for (size_t i = 0; i < model->image_ids.size(); ++i) {
+      name_of[model->image_ids[i]] = model->cameras.cameras[i].image_name;
+    }
+    for (const relume::SparsePoint& p : model->points) {
+      for (uint32_t id : p.track_images) {
+        auto& [n, sum] = seen[name_of[id]];
+        ++n;
+        sum += p.error;
+      }
+    }
+  }
+  relume::Json photos = relume::Json::array();
+  for (const std::string& name : shoot.image_names) {
+    relume::Json photo = {{"image", name}, {"registered", cameras.Find(name) != nullptr}};
+    const auto it = seen.find(name);
+    if (it != seen.end() && it->second.first > 0) {
+      photo["observations"] = it->second.first;
+      photo["mean_reprojection_error_px"] = it->second.second / it->second.first;
+    }
+    photos.push_back(photo);
+  }
+  return {{"source", model != nullptr ? "colmap" : "import"}, {"photos", photos}};
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string shoot_dir, workspace, import_cameras, colmap = "colmap", matcher = "auto";
+  ScaleOptions scale_options;
   bool force = false;
-  return relume::StageMain("sfm", argc, argv, [&](CLI::App& app) {
-    app.add_option("shoot", shoot_dir, "Shoot folder (images/, masks/, shoot.json)")->required();
-    app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
-    app.add_option("--import-cameras", import_cameras,
-                   "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML");
-    app.add_option("--colmap", colmap, "The colmap program");
-    app.add_option("--matcher", matcher, "COLMAP matching: auto, exhaustive, sequential");
-    app.add_flag("--force", force, "Rerun even when up to date");
-  }, [&] {
-    const relume::Shoot shoot = relume::LoadShoot(shoot_dir);
-    std::vector<relume::fs::path> inputs = {shoot.images_dir, shoot.root / "shoot.json"};
-    if (!import_cameras.empty()) inputs.push_back(import_cameras);
-    relume::Json params = {{"import_cameras", !import_cameras.empty()}, {"matcher", matcher}};
-    relume::StageRun run(workspace, "sfm", params, inputs);
-    if (!force && run.UpToDate()) {
-      spdlog::info("sfm is up to date; skipping (use --force to rerun)");
-      return;
-    }
-    relume::fs::create_directories(run.Output());
-    relume::CameraSet cameras;
-    relume::Json summary;
-    if (!import_cameras.empty()) {
-      spdlog::info("[1/1] importing cameras from {}", import_cameras);
-      cameras = relume::MatchCamerasToShoot(shoot, relume::ReadCameras(import_cameras));
-      summary["source"] = "import";
-    } else {
-      relume::ColmapSfmOptions options;
-      options.images_dir = shoot.images_dir;
-      options.work_dir = run.Output() / "colmap";
-      options.colmap = colmap;
-      options.matcher = matcher;
-      const relume::ColmapSfmResult result = relume::RunColmapSfm(options);
-      relume::WriteColmapTextModel(run.Output() / "sparse", result.model);
-      cameras = relume::MatchCamerasToShoot(shoot, result.model.cameras);
-      summary["source"] = "colmap";
-      summary["dropped"] = result.dropped;
-      spdlog::warn("COLMAP's reconstruction has no metric scale; the flash falloff needs "
-                   "metres (a known scale is not applied yet)");
-    }
-    summary["registered"] = cameras.cameras.size();
-    summary["photos"] = shoot.image_names.size();
-    spdlog::info("{} of {} photos have cameras", cameras.cameras.size(), shoot.image_names.size());
-    relume::WriteCamerasJson(run.Output() / "cameras.json", cameras);
-    run.Commit(summary);
-  });
+  return relume::StageMain(
+      "sfm", argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("shoot", shoot_dir, "Shoot folder (images/, masks/, shoot.json)")
+            ->required();
+        app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
+        app.add_option(
+            "--import-cameras", import_cameras,
+            "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML");
+        app.add_option("--colmap", colmap, "The colmap program");
+        app.add_option("--matcher", matcher, "COLMAP matching: auto, exhaustive, sequential");
+        app.add_option("--scale", scale_options.source,
+                       "Metric scale of a COLMAP model: auto, subject-distance (EXIF focus "
+                       "distance), camera-distance, reference, none")
+            ->capture_default_str();
+        app.add_option("--camera-distance", scale_options.camera_distance_m,
+                       "Known camera-to-object distance in metres (for --scale camera-distance)");
+        app.add_option("--scale-reference", scale_options.reference,
+                       "Cameras in metres to align the model to (for --scale reference)");
+        app.add_flag("--force", force, "Rerun even when up to date");
+      },
+      [&] {
+        scale_options.Check();
+        const relume::Shoot shoot = relume::LoadShoot(shoot_dir);
+        std::vector<relume::fs::path> inputs = {shoot.images_dir, shoot.root / "shoot.json"};
+        if (!import_cameras.empty()) inputs.push_back(import_cameras);
+        if (!scale_options.reference.empty()) inputs.push_back(scale_options.reference);
+        relume::Json params = {{"import_cameras", !import_cameras.empty()},
+                               {"matcher", matcher},
+                               {"scale", scale_options.source},
+                               {"camera_distance_m", scale_options.camera_distance_m}};
+        relume::StageRun run(workspace, "sfm", params, inputs);
+        if (!force && run.UpToDate()) {
+          spdlog::info("sfm is up to date; skipping (use --force to rerun)");
+          return;
+        }
+        relume::fs::create_directories(run.Output());
+        relume::CameraSet cameras;
+        relume::Json summary, registration;
+        if (!import_cameras.empty()) {
+          spdlog::info("[1/1] importing cameras from {}", import_cameras);
+          cameras = relume::MatchCamerasToShoot(shoot, relume::ReadCameras(import_cameras));
+          summary["source"] = "import";
+          registration = Registration(shoot, cameras, nullptr);
+        } else {
+          relume::ColmapSfmOptions options;
+          options.images_dir = shoot.images_dir;
+          options.work_dir = run.Output() / "colmap";
+          options.colmap = colmap;
+          options.matcher = matcher;
+          const relume::ColmapSfmResult result = relume::RunColmapSfm(options);
+          const relume::MetricScale scale = ChooseScale(scale_options, result.model, shoot);
+          if (scale.method != "none") {
+            spdlog::info(
+                "metric scale from {}: {:.6g} m per model unit ({} photos, spread {:.1f} %)",
+                scale.method, scale.transform.scale, scale.photos_used,
+                100 * scale.relative_spread);
+          }
+          const relume::ColmapModel metric = relume::TransformModel(result.model, scale.transform);
+          relume::WriteColmapTextModel(run.Output() / "sparse", metric);
+          cameras = relume::MatchCamerasToShoot(shoot, metric.cameras);
+          summary["source"] = "colmap";
+          summary["colmap_version"] = result.colmap_version;
+          summary["dropped"] = result.dropped;
+          summary["scale"] = scale.ToJson();
+          registration = Registration(shoot, cameras, &metric);
+        }
+        summary["registered"] = cameras.cameras.size();
+        summary["photos"] = shoot.image_names.size();
+        spdlog::info("{} of {} photos have cameras", cameras.cameras.size(),
+                     shoot.image_names.size());
+        relume::WriteCamerasJson(run.Output() / "cameras.json", cameras);
+        relume::WriteJsonFileAtomic(run.Output() / "registration.json", registration);
+        run.Commit(summary);
+      });
 }
