@@ -17,9 +17,10 @@ struct ColmapSfmOptions {
   std::filesystem::path work_dir;
   std::string colmap = "colmap";  // a name searched in PATH, or a path
   std::string camera_model = "OPENCV";
-  // One camera per sub-folder (put each lens in its own folder); otherwise one camera per photo,
-  // each starting from its EXIF focal length.
-  bool single_camera_per_folder = true;
+  // Which photos share one set of intrinsics: "lens" (same body, lens, focal length and size
+  // in EXIF: the usual shoot), "folder" (one camera per sub-folder) or "photo" (each its own,
+  // from its EXIF focal length).
+  std::string camera_grouping = "lens";
   // "auto": exhaustive up to `exhaustive_max_photos`, else sequential (photos in capture order).
   std::string matcher = "auto";  // auto | exhaustive | sequential
   int exhaustive_max_photos = 80;
@@ -37,11 +38,12 @@ struct ColmapSfmOptions {
 };
 
 struct ColmapSfmResult {
-  ColmapModel model;                    // the sub-model with the most registered photos
-  std::vector<std::string> registered;  // photos in `model`, sorted
-  std::vector<std::string> dropped;     // the other input photos, sorted
-  int num_models = 0;                   // sub-models COLMAP produced
-  std::string colmap_version;           // e.g. "3.8"
+  ColmapModel model;                       // the sub-model with the most registered photos
+  std::vector<std::string> registered;     // photos in `model`, sorted
+  std::vector<std::string> dropped;        // the other input photos, sorted
+  int num_models = 0;                      // sub-models COLMAP produced
+  std::vector<std::string> camera_groups;  // "lens": one description per group, with its count
+  std::string colmap_version;              // e.g. "3.8"
 };
 
 // Throws relume::Error naming the failed command, its exit status and the log's last lines.

@@ -19,6 +19,7 @@
 #include <deque>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <regex>
 #include <set>
 #include <string>
@@ -28,6 +29,7 @@
 #include <spdlog/spdlog.h>
 
 #include "relume/error.h"
+#include "relume/exif.h"
 #include "relume/files.h"
 
 extern char** environ;
@@ -305,6 +307,31 @@ std::pair<ColmapModel, int> LargestModel(const fs::path& sparse) {
   return {std::move(best), count};
 }
 
+struct LensGroup {
+  std::string description;
+  std::vector<std::string> photos;
+};
+
+// Groups photos by what fixes their intrinsics: body, lens, focal length and image size.
+std::vector<LensGroup> GroupByLens(const fs::path& images_dir,
+                                   const std::vector<std::string>& photos) {
+  std::map<std::string, LensGroup> groups;
+  for (const auto& name : photos) {
+    const PhotoExif e = ReadPhotoExif(images_dir / name);
+    std::string body =
+        e.make.empty() || e.model.rfind(e.make, 0) == 0 ? e.model : e.make + " " + e.model;
+    if (body.empty()) body = "unknown camera";
+    const std::string key = fmt::format("{}, {}{}{} mm, {}x{}", body, e.lens,
+                                        e.lens.empty() ? "" : " ", e.focal_mm, e.width, e.height);
+    LensGroup& group = groups[key];
+    group.description = key;
+    group.photos.push_back(name);
+  }
+  std::vector<LensGroup> result;
+  for (auto& [key, group] : groups) result.push_back(std::move(group));
+  return result;
+}
+
 void RemoveIfPresent(const fs::path& p) {
   std::error_code ec;
   fs::remove_all(p, ec);
@@ -325,6 +352,9 @@ void ColmapSfmOptions::Check() const {
         "colmap: camera model '{}' is not one relume reads (SIMPLE_PINHOLE, PINHOLE, "
         "SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV)",
         camera_model);
+  }
+  if (camera_grouping != "lens" && camera_grouping != "folder" && camera_grouping != "photo") {
+    Fail("colmap: camera grouping '{}' is not lens, folder or photo", camera_grouping);
   }
   if (matcher != "auto" && matcher != "exhaustive" && matcher != "sequential") {
     Fail("colmap: matcher '{}' is not auto, exhaustive or sequential", matcher);
@@ -376,16 +406,6 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   const std::string threads = std::to_string(o.num_threads);
 
   spdlog::info("[1/3] feature extraction");
-  std::vector<std::string> extract = {"feature_extractor",
-                                      "--database_path",
-                                      database.string(),
-                                      "--image_path",
-                                      o.images_dir.string(),
-                                      "--ImageReader.camera_model",
-                                      o.camera_model,
-                                      "--ImageReader.single_camera_per_folder",
-                                      o.single_camera_per_folder ? "1" : "0"};
-  extract.insert(extract.end(), image_list_args.begin(), image_list_args.end());
   std::vector<std::pair<std::string, std::string>> extraction_options = {{"use_gpu", "0"},
                                                                          {"num_threads", threads}};
   if (o.max_image_size > 0) {
@@ -394,9 +414,37 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   if (o.max_num_features > 0) {
     extraction_options.emplace_back("max_num_features", std::to_string(o.max_num_features));
   }
-  AddOptions(colmap.Capture({"feature_extractor", "-h"}), version, "Extraction", extraction_options,
-             &extract);
-  colmap.Run("feature extraction", extract);
+  const std::string extractor_help = colmap.Capture({"feature_extractor", "-h"});
+  auto extract = [&](const std::vector<std::string>& camera_args,
+                     const std::vector<std::string>& list_args, const std::string& label) {
+    std::vector<std::string> args = {"feature_extractor",   "--database_path",
+                                     database.string(),     "--image_path",
+                                     o.images_dir.string(), "--ImageReader.camera_model",
+                                     o.camera_model};
+    args.insert(args.end(), camera_args.begin(), camera_args.end());
+    args.insert(args.end(), list_args.begin(), list_args.end());
+    AddOptions(extractor_help, version, "Extraction", extraction_options, &args);
+    colmap.Run(label, args);
+  };
+  if (o.camera_grouping == "lens") {
+    // One run per lens group, each with a single camera: COLMAP then refines one set of
+    // intrinsics per lens, which is what a shoot with two lenses has.
+    const std::vector<LensGroup> groups = GroupByLens(o.images_dir, photos);
+    for (size_t g = 0; g < groups.size(); ++g) {
+      result.camera_groups.push_back(
+          fmt::format("{} ({} photos)", groups[g].description, groups[g].photos.size()));
+      spdlog::info("  camera {}: {}", g + 1, result.camera_groups.back());
+      std::string list;
+      for (const auto& name : groups[g].photos) list += name + "\n";
+      const fs::path list_path = o.work_dir / fmt::format("image_list_camera{}.txt", g + 1);
+      WriteTextFileAtomic(list_path, list);
+      extract({"--ImageReader.single_camera", "1"}, {"--image_list_path", list_path.string()},
+              fmt::format("feature extraction, camera {} of {}", g + 1, groups.size()));
+    }
+  } else {
+    extract({"--ImageReader.single_camera_per_folder", o.camera_grouping == "folder" ? "1" : "0"},
+            image_list_args, "feature extraction");
+  }
 
   const bool exhaustive =
       o.matcher == "exhaustive" ||

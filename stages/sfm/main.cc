@@ -100,7 +100,8 @@ relume::Json Registration(const relume::Shoot& shoot, const relume::CameraSet& c
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string shoot_dir, workspace, import_cameras, colmap = "colmap", matcher = "auto";
+  std::string shoot_dir, workspace, import_cameras, colmap = "colmap", matcher = "auto",
+                                                    camera_grouping = "lens";
   ScaleOptions scale_options;
   bool force = false;
   return relume::StageMain(
@@ -114,6 +115,10 @@ int main(int argc, char** argv) {
             "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML");
         app.add_option("--colmap", colmap, "The colmap program");
         app.add_option("--matcher", matcher, "COLMAP matching: auto, exhaustive, sequential");
+        app.add_option("--camera-grouping", camera_grouping,
+                       "Photos sharing intrinsics in COLMAP: lens (EXIF body+lens+focal), folder, "
+                       "photo")
+            ->capture_default_str();
         app.add_option("--scale", scale_options.source,
                        "Metric scale of a COLMAP model: auto, subject-distance (EXIF focus "
                        "distance), camera-distance, reference, none")
@@ -132,6 +137,7 @@ int main(int argc, char** argv) {
         if (!scale_options.reference.empty()) inputs.push_back(scale_options.reference);
         relume::Json params = {{"import_cameras", !import_cameras.empty()},
                                {"matcher", matcher},
+                               {"camera_grouping", camera_grouping},
                                {"scale", scale_options.source},
                                {"camera_distance_m", scale_options.camera_distance_m}};
         relume::StageRun run(workspace, "sfm", params, inputs);
@@ -153,6 +159,7 @@ int main(int argc, char** argv) {
           options.work_dir = run.Output() / "colmap";
           options.colmap = colmap;
           options.matcher = matcher;
+          options.camera_grouping = camera_grouping;
           const relume::ColmapSfmResult result = relume::RunColmapSfm(options);
           const relume::MetricScale scale = ChooseScale(scale_options, result.model, shoot);
           if (scale.method != "none") {
@@ -167,6 +174,7 @@ int main(int argc, char** argv) {
           summary["source"] = "colmap";
           summary["colmap_version"] = result.colmap_version;
           summary["dropped"] = result.dropped;
+          summary["camera_groups"] = result.camera_groups;
           summary["scale"] = scale.ToJson();
           registration = Registration(shoot, cameras, &metric);
         }

@@ -68,6 +68,9 @@ TEST(ColmapSfm, OptionsAreChecked) {
   o.matcher = "vocab";
   EXPECT_THROW(o.Check(), Error);
   o.matcher = "auto";
+  o.camera_grouping = "body";
+  EXPECT_THROW(o.Check(), Error);
+  o.camera_grouping = "lens";
   o.camera_model = "OPENCV_FISHEYE";
   EXPECT_THROW(o.Check(), Error);
   o.camera_model = "OPENCV";
@@ -91,6 +94,11 @@ TEST(ColmapSfm, FailureReportsCommandExitCodeAndLog) {
                          "exit 3\n";
   ::chmod(fake.c_str(), 0755);
   o.colmap = fake.string();
+  // The stand-in photos are empty files: grouping by lens would (rightly) refuse them first.
+  const std::string unreadable = ErrorOf(o);
+  EXPECT_NE(unreadable.find("a.jpg: cannot read the photo's header"), std::string::npos)
+      << unreadable;
+  o.camera_grouping = "folder";
   const std::string what = ErrorOf(o);
   EXPECT_NE(what.find("feature extraction"), std::string::npos) << what;
   EXPECT_NE(what.find("exit code 3"), std::string::npos) << what;
@@ -142,10 +150,17 @@ TEST(ColmapSfm, RunsColmapOnEightPhotos) {
   EXPECT_FALSE(r.colmap_version.empty());
   EXPECT_GT(r.model.points.size(), 50u);
   ASSERT_EQ(r.model.cameras.cameras.size(), r.registered.size());
+  // One body and lens in EXIF: one camera group, so every photo has the same intrinsics.
+  ASSERT_EQ(r.camera_groups.size(), 1u);
+  EXPECT_NE(r.camera_groups[0].find("(8 photos)"), std::string::npos) << r.camera_groups[0];
   for (const Camera& cam : r.model.cameras.cameras) {
     EXPECT_GT(cam.intrinsics.fx, 0);
+    EXPECT_EQ(cam.intrinsics.fx, r.model.cameras.cameras[0].intrinsics.fx);
     EXPECT_NEAR(glm::determinant(cam.R), 1, 1e-9);
   }
+  // Tracks survive reading, so each point says which photos see it.
+  ASSERT_EQ(r.model.image_ids.size(), r.model.cameras.cameras.size());
+  for (const SparsePoint& p : r.model.points) EXPECT_GE(p.track_images.size(), 2u);
   EXPECT_TRUE(fs::exists(o.work_dir / "colmap.log"));
 
   // What WriteColmapTextModel writes, COLMAP itself reads (and its binary output reads back).
