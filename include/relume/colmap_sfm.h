@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "relume/colmap_model.h"
@@ -26,6 +27,11 @@ struct ColmapSfmOptions {
   int exhaustive_max_photos = 80;
   int sequential_overlap = 15;
   std::filesystem::path vocab_tree;  // turns on loop detection in sequential matching
+  // Sequential matching's second pass (without a vocabulary tree, which Debian does not ship):
+  // every photo is also matched against every k-th photo ("keyframes"), which closes the loops
+  // of a walk around the object. 0 picks k so that about 30 keyframes are used; -1 turns the
+  // pass off.
+  int keyframe_every = 0;
   // Photos to use, relative to images_dir ("a.jpg", "lens2/b.jpg"); empty: every image file.
   std::vector<std::string> image_names;
   int max_image_size = 0;    // pixels; 0 keeps COLMAP's default (3200)
@@ -45,6 +51,11 @@ struct ColmapSfmResult {
   std::vector<std::string> camera_groups;  // "lens": one description per group, with its count
   std::string colmap_version;              // e.g. "3.8"
 };
+
+// The loop-closing pairs of sequential matching's second pass (see keyframe_every), photos in
+// capture order.
+std::vector<std::pair<std::string, std::string>> KeyframePairs(
+    const std::vector<std::string>& photos, int overlap, int keyframe_every);
 
 // Throws relume::Error naming the failed command, its exit status and the log's last lines.
 ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& options);

@@ -307,6 +307,26 @@ std::pair<ColmapModel, int> LargestModel(const fs::path& sparse) {
   return {std::move(best), count};
 }
 
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> KeyframePairs(
+    const std::vector<std::string>& photos, int overlap, int keyframe_every) {
+  const int n = static_cast<int>(photos.size());
+  const int k = keyframe_every > 0 ? keyframe_every : std::max(1, (n + 29) / 30);
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (int key = 0; key < n; key += k) {
+    for (int i = 0; i < n; ++i) {
+      // Sequential matching already has |i − key| ≤ overlap; a pair between two keyframes is
+      // listed once.
+      if (std::abs(i - key) <= overlap || (i % k == 0 && i < key)) continue;
+      pairs.emplace_back(photos[size_t(key)], photos[size_t(i)]);
+    }
+  }
+  return pairs;
+}
+
+namespace {
+
 struct LensGroup {
   std::string description;
   std::vector<std::string> photos;
@@ -361,6 +381,7 @@ void ColmapSfmOptions::Check() const {
   }
   if (exhaustive_max_photos < 2) Fail("colmap: exhaustive_max_photos must be at least 2");
   if (sequential_overlap < 1) Fail("colmap: sequential_overlap must be at least 1");
+  if (keyframe_every < -1) Fail("colmap: keyframe_every must be -1 (off), 0 (auto) or positive");
   if (!vocab_tree.empty() && !fs::is_regular_file(vocab_tree)) {
     Fail("colmap: vocabulary tree '{}' does not exist", vocab_tree.string());
   }
@@ -463,6 +484,25 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   AddOptions(colmap.Capture({matcher, "-h"}), version, "Matching",
              {{"use_gpu", "0"}, {"num_threads", threads}}, &match);
   colmap.Run("matching", match);
+  if (!exhaustive && o.keyframe_every >= 0 && o.vocab_tree.empty()) {
+    const std::vector<std::pair<std::string, std::string>> pairs =
+        KeyframePairs(photos, o.sequential_overlap, o.keyframe_every);
+    spdlog::info("[2/3] loop-closing pass: {} pairs against keyframes", pairs.size());
+    std::string list;
+    for (const auto& [a, b] : pairs) list += a + " " + b + "\n";
+    const fs::path list_path = o.work_dir / "keyframe_pairs.txt";
+    WriteTextFileAtomic(list_path, list);
+    std::vector<std::string> import = {"matches_importer",
+                                       "--database_path",
+                                       database.string(),
+                                       "--match_list_path",
+                                       list_path.string(),
+                                       "--match_type",
+                                       "pairs"};
+    AddOptions(colmap.Capture({"matches_importer", "-h"}), version, "Matching",
+               {{"use_gpu", "0"}, {"num_threads", threads}}, &import);
+    colmap.Run("keyframe matching", import);
+  }
 
   spdlog::info("[3/3] mapping");
   std::vector<std::string> map = {"mapper",        "--database_path",      database.string(),

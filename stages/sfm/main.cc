@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   std::string shoot_dir, workspace, import_cameras, colmap = "colmap", matcher = "auto",
                                                     camera_grouping = "lens";
   ScaleOptions scale_options;
+  int keyframe_every = 0;
   bool force = false;
   return relume::StageMain(
       "sfm", argc, argv,
@@ -118,6 +119,11 @@ int main(int argc, char** argv) {
         app.add_option("--camera-grouping", camera_grouping,
                        "Photos sharing intrinsics in COLMAP: lens (EXIF body+lens+focal), folder, "
                        "photo")
+            ->capture_default_str();
+        app.add_option(
+               "--keyframe-every", keyframe_every,
+               "Sequential matching's loop-closing pass against every k-th photo (0 = auto, "
+               "-1 = off)")
             ->capture_default_str();
         app.add_option("--scale", scale_options.source,
                        "Metric scale of a COLMAP model: auto, subject-distance (EXIF focus "
@@ -138,6 +144,7 @@ int main(int argc, char** argv) {
         relume::Json params = {{"import_cameras", !import_cameras.empty()},
                                {"matcher", matcher},
                                {"camera_grouping", camera_grouping},
+                               {"keyframe_every", keyframe_every},
                                {"scale", scale_options.source},
                                {"camera_distance_m", scale_options.camera_distance_m}};
         relume::StageRun run(workspace, "sfm", params, inputs);
@@ -160,6 +167,7 @@ int main(int argc, char** argv) {
           options.colmap = colmap;
           options.matcher = matcher;
           options.camera_grouping = camera_grouping;
+          options.keyframe_every = keyframe_every;
           const relume::ColmapSfmResult result = relume::RunColmapSfm(options);
           const relume::MetricScale scale = ChooseScale(scale_options, result.model, shoot);
           if (scale.method != "none") {

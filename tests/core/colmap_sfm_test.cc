@@ -7,9 +7,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
+#include <set>
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "relume/error.h"
@@ -76,6 +80,25 @@ TEST(ColmapSfm, OptionsAreChecked) {
   o.camera_model = "OPENCV";
   o.images_dir = "/nonexistent";
   EXPECT_THROW(o.Check(), Error);
+}
+
+TEST(ColmapSfm, KeyframePairsCloseLoopsWithoutRepeatingSequentialPairs) {
+  std::vector<std::string> photos;
+  for (int i = 0; i < 100; ++i) photos.push_back(fmt::format("p{:03}.jpg", i));
+  const auto pairs = KeyframePairs(photos, 5, 10);
+  std::set<std::pair<std::string, std::string>> seen;
+  for (auto [a, b] : pairs) {
+    const int ia = std::stoi(a.substr(1)), ib = std::stoi(b.substr(1));
+    EXPECT_EQ(std::min(ia, ib) % 10 == 0 || std::max(ia, ib) % 10 == 0, true) << a << " " << b;
+    EXPECT_GT(std::abs(ia - ib), 5) << a << " " << b;
+    if (a > b) std::swap(a, b);
+    EXPECT_TRUE(seen.insert({a, b}).second) << "repeated " << a << " " << b;
+  }
+  // The first photo meets the last one: the loop of a walk around the object closes.
+  EXPECT_TRUE(seen.count({"p000.jpg", "p099.jpg"}));
+  // 10 keyframes x 100 photos, less the sequential neighbours and the repeated keyframe pairs.
+  EXPECT_GT(pairs.size(), 700u);
+  EXPECT_LT(pairs.size(), 1000u);
 }
 
 // A stand-in that claims to be COLMAP 3.13 (new option names) and fails feature extraction.
