@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
