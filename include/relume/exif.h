@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace relume {
 
@@ -17,6 +18,15 @@ struct PhotoExif {
   double iso = 0;                 // PhotographicSensitivity (or RecommendedExposureIndex)
   double subject_distance_m = 0;  // SubjectDistance: the focus distance; 0 when absent
 };
+
+// Flash exposure of a photo relative to the others: a flash fires for less time than the
+// shutter stays open, so what reaches the sensor scales with ISO / N² and not with the
+// shutter time. 1 when the photo lacks ISO or aperture.
+double FlashExposureGain(const PhotoExif& exif);
+
+// Per photo, the factor that brings its pixel values to the shoot's usual flash exposure (the
+// median gain over `exifs`, which the flash calibration is taken to have been made at).
+std::vector<double> ExposureNormalisation(const std::vector<PhotoExif>& exifs);
 
 // Reads the header only (no pixels). Throws relume::Error naming the file when it is not an
 // image OpenImageIO can open.

@@ -1,5 +1,6 @@
 #include "relume/exif.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <OpenImageIO/imageio.h>
@@ -15,6 +16,28 @@ double FloatAttribute(const OIIO::ImageSpec& spec, const char* name) {
 }
 
 }  // namespace
+
+double FlashExposureGain(const PhotoExif& exif) {
+  if (!(exif.iso > 0) || !(exif.f_number > 0)) return 1.0;
+  return exif.iso / (exif.f_number * exif.f_number);
+}
+
+std::vector<double> ExposureNormalisation(const std::vector<PhotoExif>& exifs) {
+  std::vector<double> gains, known;
+  for (const PhotoExif& e : exifs) {
+    gains.push_back(FlashExposureGain(e));
+    if (e.iso > 0 && e.f_number > 0) known.push_back(gains.back());
+  }
+  std::vector<double> factors(exifs.size(), 1.0);
+  if (known.empty()) return factors;
+  std::nth_element(known.begin(), known.begin() + long(known.size() / 2), known.end());
+  const double reference = known[known.size() / 2];
+  for (size_t i = 0; i < exifs.size(); ++i) {
+    const PhotoExif& e = exifs[i];
+    if (e.iso > 0 && e.f_number > 0) factors[i] = reference / gains[i];
+  }
+  return factors;
+}
 
 PhotoExif ReadPhotoExif(const std::filesystem::path& path) {
   auto input = OIIO::ImageInput::open(path.string());

@@ -10,6 +10,7 @@
 
 #include "relume/brdf.h"
 #include "relume/error.h"
+#include "relume/exif.h"
 #include "relume/raycast.h"
 #include "relume/stage.h"
 
@@ -163,6 +164,19 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
   const RayScene scene(mesh);
   const std::vector<PhotoGeometry> photos = PhotoGeometries(cameras, shoot.flash);
 
+  std::vector<PhotoExif> exifs;
+  for (const Camera& camera : cameras.cameras) {
+    exifs.push_back(ReadPhotoExif(shoot.ImagePath(camera.image_name)));
+  }
+  const std::vector<double> exposure = ExposureNormalisation(exifs);
+  for (size_t p = 0; p < exposure.size(); ++p) {
+    if (std::abs(exposure[p] - 1.0) > 1e-3) {
+      spdlog::info("{}: flash exposure (ISO {}, f/{}) differs from the shoot's; pixel values "
+                   "scaled by {:.3f}",
+                   cameras.cameras[p].image_name, exifs[p].iso, exifs[p].f_number, exposure[p]);
+    }
+  }
+
   std::vector<PendingSample> pending;
   Progress progress("photos projected onto the atlas", cameras.cameras.size());
   for (size_t p = 0; p < cameras.cameras.size(); ++p) {
@@ -200,7 +214,8 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
         const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
         if (!scene.Visible(x, n, photos[p].center)) continue;
         const bool clipped = NearSaturated(photo, bx, by);
-        const glm::vec3 radiance = glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
+        const glm::vec3 radiance =
+            float(exposure[p]) * glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
         local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped ? 1u : 0u}});
       }
       std::lock_guard<std::mutex> lock(merge);
