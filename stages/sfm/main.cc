@@ -97,6 +97,28 @@ relume::Json Registration(const relume::Shoot& shoot, const relume::CameraSet& c
   return {{"source", model != nullptr ? "colmap" : "import"}, {"photos", photos}};
 }
 
+// Opens every photo's header before COLMAP sees it, so a corrupt or mislabelled file is named
+// here, and either stops the stage or is left out with a warning.
+std::vector<std::string> ReadablePhotos(const relume::Shoot& shoot, bool skip) {
+  std::vector<std::string> readable;
+  for (const std::string& name : shoot.image_names) {
+    try {
+      relume::ReadPhotoExif(shoot.ImagePath(name));
+      readable.push_back(name);
+    } catch (const relume::Error& e) {
+      if (!skip) {
+        throw relume::Error(std::string(e.what()) + " (pass --unreadable skip to leave it out)");
+      }
+      spdlog::warn("skipping an unreadable photo: {}", e.what());
+    }
+  }
+  if (readable.size() < 2) {
+    relume::Fail("{}: {} readable photo(s); structure from motion needs at least 2",
+                 shoot.images_dir.string(), readable.size());
+  }
+  return readable;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,6 +126,7 @@ int main(int argc, char** argv) {
                                                     camera_grouping = "lens";
   ScaleOptions scale_options;
   int keyframe_every = 0;
+  std::string unreadable = "refuse";
   bool force = false;
   return relume::StageMain(
       "sfm", argc, argv,
@@ -125,6 +148,11 @@ int main(int argc, char** argv) {
                "Sequential matching's loop-closing pass against every k-th photo (0 = auto, "
                "-1 = off)")
             ->capture_default_str();
+        app.add_option(
+               "--unreadable", unreadable,
+               "A photo that cannot be read: refuse (stop, naming it) or skip (leave it out)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"refuse", "skip"}));
         app.add_option("--scale", scale_options.source,
                        "Metric scale of a COLMAP model: auto, subject-distance (EXIF focus "
                        "distance), camera-distance, reference, none")
@@ -145,6 +173,7 @@ int main(int argc, char** argv) {
                                {"matcher", matcher},
                                {"camera_grouping", camera_grouping},
                                {"keyframe_every", keyframe_every},
+                               {"unreadable", unreadable},
                                {"scale", scale_options.source},
                                {"camera_distance_m", scale_options.camera_distance_m}};
         relume::StageRun run(workspace, "sfm", params, inputs);
@@ -161,8 +190,13 @@ int main(int argc, char** argv) {
           summary["source"] = "import";
           registration = Registration(shoot, cameras, nullptr);
         } else {
+          const std::vector<std::string> readable = ReadablePhotos(shoot, unreadable == "skip");
+          if (readable.size() < shoot.image_names.size()) {
+            summary["unreadable"] = shoot.image_names.size() - readable.size();
+          }
           relume::ColmapSfmOptions options;
           options.images_dir = shoot.images_dir;
+          options.image_names = readable;
           options.work_dir = run.Output() / "colmap";
           options.colmap = colmap;
           options.matcher = matcher;
