@@ -33,6 +33,10 @@ struct FitOptions {
   int neighbourhood_radius = 4;
   float neighbourhood_f0_sigma = 0.05f;
   float neighbourhood_log_alpha_sigma = 0.5f;
+  // Normal correction (two degrees of freedom in the tangent plane) fitted with the material,
+  // its prior a Gaussian of this width on the tangent offset (0.15 ≈ 8.5°) about the mesh's.
+  bool refine_normals = true;
+  float normal_prior_sigma = 0.15f;
 
   void Check() const;
 };
@@ -51,6 +55,7 @@ TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options);
 
 struct TexelFit {
   Material material;
+  glm::vec3 normal{0.0f, 0.0f, 1.0f};  // the refined normal (the mesh's without refinement)
   float rms_error = 0;   // RMS of residuals relative to the measured radiance scale
   float confidence = 0;  // 0..1
   int samples = 0;

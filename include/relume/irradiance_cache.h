@@ -18,8 +18,11 @@ namespace relume {
 class IrradianceCache {
  public:
   // `samples` visibility rays per texel; without `shadows` every direction is visible.
+  // `shading_normals` (per texel, e.g. the fit's refined normals) replace the atlas' normals in
+  // the cosine when given; rays still leave along the geometric normal.
   IrradianceCache(const TexelAtlas& atlas, const RayScene& scene, const Light& light,
-                  int samples, bool shadows);
+                  int samples, bool shadows,
+                  const std::vector<glm::vec3>* shading_normals = nullptr);
 
   // E(x_t) = ∫ L(l) V(x_t, l) max(0, n_t.l) dl for atlas texel index `texel`; thread-safe.
   glm::vec3 At(int texel) const;
@@ -32,6 +35,7 @@ class IrradianceCache {
   const Light& light_;
   int samples_;
   bool shadows_;
+  const std::vector<glm::vec3>* shading_normals_;
   mutable std::vector<glm::vec3> values_;
   mutable std::unique_ptr<std::atomic<uint8_t>[]> ready_;
 };

@@ -14,6 +14,11 @@ namespace relume {
 Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
                           int min_photos = 3);
 
+// Mean and median angle (degrees) between the truth mesh's normals and, per texel seen by
+// `min_photos` photos, the bundle mesh's normals and the fitted normal map; the truth mesh
+// must share the bundle's UV layout (e.g. the bundle was made from a perturbed copy of it).
+Json CompareNormals(const Bundle& bundle, const Mesh& truth_mesh, int min_photos = 3);
+
 // The truth maps resampled onto the bundle's atlas (the fitted normal and error maps are kept),
 // so `evaluate --maps truth` separates the fit's error from the renderer's.
 MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps);

@@ -21,6 +21,7 @@ void FitOptions::Check() const {
   if (!(min_alpha > 0 && min_alpha < max_alpha && max_alpha <= 1.0f)) {
     Fail("alpha bounds must satisfy 0 < min < max <= 1");
   }
+  if (!(normal_prior_sigma > 0)) Fail("the normal prior's width must be positive");
 }
 
 namespace {
@@ -32,7 +33,26 @@ struct FitSample {
   glm::vec3 radiance;
   float weight;      // 1 / expected noise scale of this measurement
   bool censored;     // clipped: only a prediction below the reading is an error
+  glm::vec3 l, v, h;  // unit directions to the flash and camera, and their halfway vector
+  float e_over_r2;    // E / r^2
 };
+
+// The cosines of every sample against normal `n` (after the fit moved it).
+void Reshade(const glm::vec3& n, std::vector<FitSample>* samples) {
+  for (FitSample& s : *samples) {
+    s.n_dot_l = std::max(glm::dot(n, s.l), 1e-3f);
+    s.n_dot_v = std::max(glm::dot(n, s.v), 1e-3f);
+    s.n_dot_h = std::max(glm::dot(n, s.h), 0.0f);
+    s.irradiance = s.e_over_r2 * s.n_dot_l;
+  }
+}
+
+// An orthonormal tangent frame of `n`: the normal correction's two degrees of freedom.
+void TangentFrame(const glm::vec3& n, glm::vec3* t1, glm::vec3* t2) {
+  const glm::vec3 a = std::abs(n.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+  *t1 = glm::normalize(glm::cross(n, a));
+  *t2 = glm::cross(n, *t1);
+}
 
 template <typename T>
 T Residual(const T& predicted, const FitSample& s, int c) {
@@ -52,26 +72,53 @@ T Robust(const T& r) {
 }
 
 // Residuals of the model over a texel's samples, then the prior's: parameters rho_d (3),
-// F0 (3), log alpha.
+// F0 (3), log alpha and, with kRefineNormal, the normal's offsets along its tangent frame
+// (a, b: n' = normalize(n + a t1 + b t2), pulled towards 0 by the prior). The flash moves
+// with the camera, so the diffuse shading (n'.l_i) of many photos pins the normal down the way
+// photometric stereo does.
+template <bool kRefineNormal>
 struct TexelCost {
-  static constexpr int kParams = 7;
-  static constexpr int kPriorResiduals = 7;
+  static constexpr int kParams = kRefineNormal ? 9 : 7;
+  static constexpr int kPriorResiduals = kParams;
   const std::vector<FitSample>* samples;
   bool smith_g;
   TexelPrior prior;
+  glm::vec3 n{0.0f}, t1{0.0f}, t2{0.0f};
+  float normal_sigma = 1.0f;
 
   int NumResiduals() const { return int(samples->size()) * 3 + kPriorResiduals; }
 
   template <typename T>
   bool operator()(const T* p, T* residuals) const {
     using std::exp;
+    using std::sqrt;
     const T alpha = exp(p[6]);
+    T nx = T(n.x), ny = T(n.y), nz = T(n.z);
+    if constexpr (kRefineNormal) {
+      nx += p[7] * T(t1.x) + p[8] * T(t2.x);
+      ny += p[7] * T(t1.y) + p[8] * T(t2.y);
+      nz += p[7] * T(t1.z) + p[8] * T(t2.z);
+      const T norm = sqrt(nx * nx + ny * ny + nz * nz);
+      nx /= norm, ny /= norm, nz /= norm;
+    }
+    auto cosine = [&](const glm::vec3& d, const T& floor) {
+      const T c = nx * T(d.x) + ny * T(d.y) + nz * T(d.z);
+      return c < floor ? floor : c;
+    };
     for (size_t i = 0; i < samples->size(); ++i) {
       const FitSample& s = (*samples)[i];
-      T lobe = GgxD(T(s.n_dot_h), alpha) / (T(4) * T(s.n_dot_l) * T(s.n_dot_v));
-      if (smith_g) lobe *= GgxSmithG1(T(s.n_dot_l), alpha) * GgxSmithG1(T(s.n_dot_v), alpha);
+      T n_dot_l = T(s.n_dot_l), n_dot_v = T(s.n_dot_v), n_dot_h = T(s.n_dot_h);
+      T irradiance = T(s.irradiance);
+      if constexpr (kRefineNormal) {
+        n_dot_l = cosine(s.l, T(1e-3));
+        n_dot_v = cosine(s.v, T(1e-3));
+        n_dot_h = cosine(s.h, T(0));
+        irradiance = T(s.e_over_r2) * n_dot_l;
+      }
+      T lobe = GgxD(n_dot_h, alpha) / (T(4) * n_dot_l * n_dot_v);
+      if (smith_g) lobe *= GgxSmithG1(n_dot_l, alpha) * GgxSmithG1(n_dot_v, alpha);
       for (int c = 0; c < 3; ++c) {
-        const T predicted = T(s.irradiance) * (p[c] / T(kPi) + p[3 + c] * lobe);
+        const T predicted = irradiance * (p[c] / T(kPi) + p[3 + c] * lobe);
         residuals[3 * i + c] = Robust(Residual(predicted, s, c));
       }
     }
@@ -81,9 +128,38 @@ struct TexelCost {
       r[3 + c] = (p[3 + c] - T(prior.f0[c])) / T(prior.f0_sigma);
     }
     r[6] = (p[6] - T(prior.log_alpha)) / T(prior.log_alpha_sigma);
+    if constexpr (kRefineNormal) {
+      r[7] = p[7] / T(normal_sigma);
+      r[8] = p[8] / T(normal_sigma);
+    }
     return true;
   }
 };
+
+// Levenberg–Marquardt from `start` (rho_d, F0, log alpha); returns the parameters, with the
+// normal offsets appended (zero without refinement).
+template <bool kRefineNormal>
+Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
+                                       const TexelPrior& prior, const glm::vec3& n,
+                                       const Eigen::Matrix<double, 7, 1>& start,
+                                       const FitOptions& options) {
+  using Cost = TexelCost<kRefineNormal>;
+  using Function = ceres::TinySolverAutoDiffFunction<Cost, Eigen::Dynamic, Cost::kParams>;
+  Cost cost{&samples, options.smith_g, prior};
+  cost.n = n;
+  TangentFrame(n, &cost.t1, &cost.t2);
+  cost.normal_sigma = options.normal_prior_sigma;
+  Function function(cost);
+  Eigen::Matrix<double, Cost::kParams, 1> p;
+  p.template head<7>() = start;
+  if constexpr (kRefineNormal) p.template tail<2>().setZero();
+  ceres::TinySolver<Function> solver;
+  solver.options.max_num_iterations = options.max_iterations;
+  solver.Solve(function, &p);
+  Eigen::Matrix<double, 9, 1> out = Eigen::Matrix<double, 9, 1>::Zero();
+  out.template head<Cost::kParams>() = p;
+  return out;
+}
 
 float Lobe(const FitSample& s, float alpha, bool smith_g) {
   float lobe = GgxD(s.n_dot_h, alpha) / (4.0f * s.n_dot_l * s.n_dot_v);
@@ -160,10 +236,11 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
     samples.push_back({float(flash_intensity * g.n_dot_l / g.r2), g.n_dot_l, g.n_dot_v,
                        std::max(g.n_dot_h, 0.0f), obs[i].radiance,
                        g.n_dot_v * g.n_dot_v * g.n_dot_v / (options.noise_floor + options.noise_relative * luminance),
-                       obs[i].saturated != 0});
+                       obs[i].saturated != 0, g.l, g.v, g.h, float(flash_intensity / g.r2)});
   }
   TexelFit fit;
   fit.samples = int(samples.size());
+  fit.normal = n;
   fit.material.diffuse_albedo = prior.diffuse;
   fit.material.specular_f0 = prior.f0;
   fit.material.alpha = std::exp(prior.log_alpha);
@@ -182,16 +259,12 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
     }
   }
 
-  using Solver = ceres::TinySolver<
-      ceres::TinySolverAutoDiffFunction<TexelCost, Eigen::Dynamic, TexelCost::kParams>>;
-  TexelCost cost{&samples, options.smith_g, prior};
-  ceres::TinySolverAutoDiffFunction<TexelCost, Eigen::Dynamic, TexelCost::kParams> function(cost);
-  Eigen::Matrix<double, TexelCost::kParams, 1> p;
-  p << prior.diffuse.x, prior.diffuse.y, prior.diffuse.z, best_f0.x, best_f0.y,
-      best_f0.z, std::log(best_alpha);
-  Solver solver;
-  solver.options.max_num_iterations = options.max_iterations;
-  solver.Solve(function, &p);
+  Eigen::Matrix<double, 7, 1> start;
+  start << prior.diffuse.x, prior.diffuse.y, prior.diffuse.z, best_f0.x, best_f0.y, best_f0.z,
+      std::log(best_alpha);
+  const Eigen::Matrix<double, 9, 1> p =
+      options.refine_normals ? SolveTexel<true>(samples, prior, n, start, options)
+                             : SolveTexel<false>(samples, prior, n, start, options);
 
   Material& m = fit.material;
   const bool finite = p.allFinite();
@@ -199,6 +272,12 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
     m.diffuse_albedo = glm::clamp(glm::vec3(p[0], p[1], p[2]), 0.0f, 1.0f);
     m.specular_f0 = glm::clamp(glm::vec3(p[3], p[4], p[5]), 0.0f, 1.0f);
     m.alpha = std::clamp(float(std::exp(p[6])), options.min_alpha, options.max_alpha);
+    if (options.refine_normals) {
+      glm::vec3 t1, t2;
+      TangentFrame(n, &t1, &t2);
+      fit.normal = glm::normalize(n + float(p[7]) * t1 + float(p[8]) * t2);
+      Reshade(fit.normal, &samples);
+    }
   } else {
     m.specular_f0 = best_f0;
     m.alpha = best_alpha;
@@ -302,7 +381,7 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
     maps.diffuse_albedo.SetRgb(x, y, fit.material.diffuse_albedo);
     maps.specular_f0.SetRgb(x, y, fit.material.specular_f0);
     maps.ggx_alpha.At(x, y, 0) = fit.material.alpha;
-    maps.normal.SetRgb(x, y, atlas.normals[t]);
+    maps.normal.SetRgb(x, y, fit.normal);
     maps.fit_error.At(x, y, 0) = fit.rms_error;
     maps.confidence.At(x, y, 0) = fit.confidence;
     if (fit.samples >= options.min_samples) {

@@ -9,12 +9,14 @@
 namespace relume {
 
 IrradianceCache::IrradianceCache(const TexelAtlas& atlas, const RayScene& scene,
-                                 const Light& light, int samples, bool shadows)
+                                 const Light& light, int samples, bool shadows,
+                                 const std::vector<glm::vec3>* shading_normals)
     : atlas_(atlas),
       scene_(scene),
       light_(light),
       samples_(std::max(1, samples)),
       shadows_(shadows),
+      shading_normals_(shading_normals),
       values_(atlas.Count()),
       ready_(new std::atomic<uint8_t>[atlas.Count()]) {
   if (light.type != LightType::kEnvironment && light.type != LightType::kArea) {
@@ -34,8 +36,9 @@ glm::vec3 IrradianceCache::At(int texel) const {
 
 glm::vec3 IrradianceCache::Compute(int texel) const {
   const glm::vec3 x = atlas_.positions[texel];
-  const glm::vec3 n = atlas_.normals[texel];
-  const glm::vec3 origin = x + n * (scene_.Epsilon() * 4.0f);
+  const glm::vec3 geometric = atlas_.normals[texel];
+  const glm::vec3 n = shading_normals_ ? (*shading_normals_)[texel] : geometric;
+  const glm::vec3 origin = x + geometric * (scene_.Epsilon() * 4.0f);
   SampleSequence rng(0x1f2e3d4cull, uint64_t(texel));
   LightSamplers seq(&rng);
   glm::vec3 sum(0.0f);
@@ -55,7 +58,7 @@ glm::vec3 IrradianceCache::Compute(int texel) const {
         const glm::vec3 l = to / std::sqrt(d2);
         const float cos_light = -glm::dot(ln, l), cos_surface = glm::dot(n, l);
         if (cos_light <= 0 || cos_surface <= 0) continue;
-        if (shadows_ && !scene_.Visible(x, n, p)) continue;
+        if (shadows_ && !scene_.Visible(x, geometric, p)) continue;
         sum += glm::vec3(float(light_.radiance) * cos_light * cos_surface / d2);
       }
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "relume/error.h"
 
@@ -83,6 +84,42 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
               {"dielectric_texels", dielectric_f0.size()}};
   if (!metal_f0.empty()) out["f0_metal_median_relative_error"] = Median(metal_f0);
   if (!dielectric_f0.empty()) out["f0_dielectric_median_abs_deviation"] = Median(dielectric_f0);
+  return out;
+}
+
+Json CompareNormals(const Bundle& bundle, const Mesh& truth_mesh, int min_photos) {
+  const TexelAtlas& atlas = bundle.atlas;
+  const int res = atlas.resolution;
+  const TexelAtlas truth = RasterizeAtlas(truth_mesh, res);
+  const Image& fitted = bundle.maps.normal;
+  const bool has_map = fitted.width == res && fitted.height == res && fitted.channels >= 3;
+  auto angle = [](const glm::vec3& a, const glm::vec3& b) {
+    const float c = glm::dot(glm::normalize(a), glm::normalize(b));
+    return double(glm::degrees(std::acos(std::clamp(c, -1.0f, 1.0f))));
+  };
+  std::vector<double> mesh_error, fitted_error;
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % res), y = int(texel / res);
+    const int k = truth.Lookup(x, y);
+    if (k < 0) continue;
+    mesh_error.push_back(angle(atlas.normals[t], truth.normals[size_t(k)]));
+    if (has_map) fitted_error.push_back(angle(fitted.Rgb(x, y), truth.normals[size_t(k)]));
+  }
+  if (mesh_error.empty()) Fail("no texel of the bundle is on the truth mesh's atlas");
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0;
+    for (double e : v) sum += e;
+    return v.empty() ? std::nan("") : sum / double(v.size());
+  };
+  Json out = {{"texels", mesh_error.size()},
+              {"mesh_mean_deg", mean(mesh_error)},
+              {"mesh_median_deg", Median(mesh_error)}};
+  if (has_map) {
+    out["fitted_mean_deg"] = mean(fitted_error);
+    out["fitted_median_deg"] = Median(fitted_error);
+  }
   return out;
 }
 

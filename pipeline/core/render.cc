@@ -108,8 +108,31 @@ struct Renderer::Impl {
   mutable std::mutex cache_mutex;
   mutable std::map<std::string, std::unique_ptr<IrradianceCache>> caches;
 
+  // The fit's refined normal per atlas texel (the atlas' own where the map has none): the
+  // fitted model is shaded with the normals it was fitted with.
+  std::vector<glm::vec3> fitted_normals;
+
   explicit Impl(const Bundle& b)
-      : bundle(b), scene(b.mesh), photos(PhotoGeometries(b.cameras, b.flash)) {}
+      : bundle(b), scene(b.mesh), photos(PhotoGeometries(b.cameras, b.flash)) {
+    fitted_normals = b.atlas.normals;
+    const Image& map = b.maps.normal;
+    if (map.width != b.atlas.resolution || map.height != b.atlas.resolution || map.channels < 3) {
+      return;
+    }
+    for (size_t t = 0; t < fitted_normals.size(); ++t) {
+      const uint32_t texel = b.atlas.texel_of_index[t];
+      const glm::vec3 n = map.Rgb(int(texel % uint32_t(map.width)), int(texel / uint32_t(map.width)));
+      const float len = glm::length(n);
+      if (std::isfinite(len) && len > 0.5f) fitted_normals[t] = n / len;
+    }
+  }
+
+  glm::vec3 FittedNormal(const TexelFootprint& fp, const glm::vec3& fallback) const {
+    glm::vec3 n(0.0f);
+    for (int k = 0; k < fp.count; ++k) n += fp.weight[k] * fitted_normals[size_t(fp.index[k])];
+    const float len = glm::length(n);
+    return len > 1e-6f ? n / len : fallback;
+  }
 
   // --- image-based (METHOD §4–5) -------------------------------------------------------
 
@@ -317,13 +340,15 @@ struct Renderer::Impl {
   }
 
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
-    const std::string key = fmt::format("{}/{}/{}/{}", light.name, LightTypeName(light.type),
-                                        o.shadows, o.irradiance_samples);
+    const std::string key = fmt::format("{}/{}/{}/{}/{}", light.name, LightTypeName(light.type),
+                                        o.shadows, o.irradiance_samples,
+                                        RenderMethodName(o.method));
     std::lock_guard<std::mutex> lock(cache_mutex);
     auto& cache = caches[key];
     if (!cache) {
-      cache = std::make_unique<IrradianceCache>(bundle.atlas, scene, light,
-                                                o.irradiance_samples, o.shadows);
+      cache = std::make_unique<IrradianceCache>(
+          bundle.atlas, scene, light, o.irradiance_samples, o.shadows,
+          o.method == RenderMethod::kFitted ? &fitted_normals : nullptr);
     }
     return *cache;
   }
@@ -346,14 +371,15 @@ struct Renderer::Impl {
     s.x = mesh.PositionAt(hit.face, hit.u, hit.v);
     s.n = mesh.NormalAt(hit.face, hit.u, hit.v);
     s.v = -dir;
+    s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
+    const TexelFootprint fp = Footprint(bundle.atlas, s.texel);
+    if (o.method == RenderMethod::kFitted) s.n = FittedNormal(fp, s.n);
     if (glm::dot(s.n, s.v) < 0) {
       // The shading normal faces away from the viewer at grazing silhouettes: bend it just
       // enough to face the camera.
       s.n = glm::normalize(s.n - (glm::dot(s.n, s.v) - 1e-3f) * s.v);
     }
-    s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
     s.material = bundle.maps.Sample(bundle.atlas, s.texel);
-    const TexelFootprint fp = Footprint(bundle.atlas, s.texel);
     switch (light.type) {
       case LightType::kFlash:
         return ShadePoint(s, fp, glm::vec3(view.FlashPosition(bundle.flash.offset_camera)),

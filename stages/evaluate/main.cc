@@ -2,6 +2,7 @@
 // them against the path-traced truth inside the object mask (PSNR-L, PSNR-H, SSIM); with the
 // truth maps present, also the fitted maps against them. Writes DIR/<view>_<light>.exr and
 // DIR/metrics.json.
+#include <algorithm>
 #include <map>
 
 #include <spdlog/spdlog.h>
@@ -11,6 +12,7 @@
 #include "relume/files.h"
 #include "relume/light.h"
 #include "relume/map_comparison.h"
+#include "relume/mesh.h"
 #include "relume/metrics.h"
 #include "relume/relight_job.h"
 #include "relume/stage.h"
@@ -18,6 +20,7 @@
 int main(int argc, char** argv) {
   std::string bundle_dir, truth_dir, out_dir;
   std::string maps_source = "fitted";
+  std::vector<std::string> light_types;
   relume::RenderFlags flags;
   return relume::StageMain("evaluate", argc, argv, [&](CLI::App& app) {
     app.add_option("--bundle", bundle_dir, "Bundle folder")->required();
@@ -27,6 +30,10 @@ int main(int argc, char** argv) {
                    "fitted, or truth: render with truth/maps/ in place of the fitted maps")
         ->check(CLI::IsMember({"fitted", "truth"}))
         ->capture_default_str();
+    app.add_option("--light-types", light_types,
+                   "Render only lights of these types (flash, point, area, environment); "
+                   "\"none\": only the maps are compared")
+        ->delimiter(',');
     flags.Declare(app);
   }, [&] {
     const relume::RenderOptions options = flags.Resolve();
@@ -34,7 +41,13 @@ int main(int argc, char** argv) {
     relume::Bundle bundle = relume::ReadBundle(bundle_dir);
     if (maps_source == "truth") bundle.maps = relume::TruthMapsOnAtlas(bundle, truth / "maps");
     const relume::CameraSet views = relume::ReadCamerasJson(truth / "eval" / "cameras.json");
-    const std::vector<relume::Light> lights = relume::ReadLights(truth / "eval" / "lights.json");
+    std::vector<relume::Light> lights = relume::ReadLights(truth / "eval" / "lights.json");
+    if (!light_types.empty()) {
+      std::erase_if(lights, [&](const relume::Light& light) {
+        return std::find(light_types.begin(), light_types.end(),
+                         relume::LightTypeName(light.type)) == light_types.end();
+      });
+    }
     relume::fs::create_directories(out);
     const relume::Renderer renderer(bundle);
 
@@ -87,6 +100,10 @@ int main(int argc, char** argv) {
     if (maps_source == "fitted" && relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
       metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps");
       spdlog::info("maps: {}", metrics["maps"].dump());
+    }
+    if (relume::fs::exists(truth / "mesh.obj")) {
+      metrics["normals"] = relume::CompareNormals(bundle, relume::ReadMesh(truth / "mesh.obj"));
+      spdlog::info("normals: {}", metrics["normals"].dump());
     }
     relume::WriteJsonFileAtomic(out / "metrics.json", metrics);
     spdlog::info("wrote {}", (out / "metrics.json").string());

@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   std::string shoot_dir, workspace;
   relume::FitOptions options;
-  bool force = false, no_smith = false;
+  bool force = false, no_smith = false, no_normals = false;
   return relume::StageMain("fit", argc, argv, [&](CLI::App& app) {
     app.add_option("shoot", shoot_dir, "Shoot folder")->required();
     app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
@@ -18,15 +18,23 @@ int main(int argc, char** argv) {
     app.add_option("--min-samples", options.min_samples, "Samples needed to fit a texel")
         ->capture_default_str();
     app.add_flag("--no-smith", no_smith, "Leave Smith shadowing-masking out of the model");
+    app.add_flag("--no-normal-refinement", no_normals, "Keep the mesh's normals");
+    app.add_option("--normal-prior", options.normal_prior_sigma,
+                   "Width of the prior that keeps a refined normal near the mesh's (tangent "
+                   "offset; 0.15 is about 8.5 degrees)")
+        ->capture_default_str();
     app.add_flag("--force", force, "Rerun even when up to date");
   }, [&] {
     options.smith_g = !no_smith;
+    options.refine_normals = !no_normals;
     options.Check();
     const relume::fs::path ws(workspace);
     const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
     const relume::Json params = {{"iterations", options.max_iterations},
                                  {"min_samples", options.min_samples},
-                                 {"smith_g", options.smith_g}};
+                                 {"smith_g", options.smith_g},
+                                 {"refine_normals", options.refine_normals},
+                                 {"normal_prior_sigma", options.normal_prior_sigma}};
     relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
     if (!force && run.UpToDate()) {
       spdlog::info("fit is up to date; skipping (use --force to rerun)");

@@ -118,6 +118,31 @@ TEST(FitTexel, TiltedNormalDielectric) {
   ExpectRecovered(truth, Fit(s, truth.diffuse_albedo * 0.9f));
 }
 
+// The mesh normal is 6 degrees off the surface the photos saw (a mesh from photogrammetry):
+// the fit moves it back, and recovers the material as if the mesh had been right.
+TEST(FitTexel, RefinesANormalTheMeshGotWrong) {
+  Material truth;
+  truth.diffuse_albedo = {0.6f, 0.35f, 0.15f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.2f;
+  const Synthetic s = MakeTexel(truth, 64);
+  const glm::vec3 wrong = glm::normalize(s.n + std::tan(glm::radians(6.0f)) * glm::vec3(1, 0, 0));
+  auto angle_deg = [&](const glm::vec3& n) {
+    return glm::degrees(std::acos(std::min(1.0f, glm::dot(glm::normalize(n), s.n))));
+  };
+  FitOptions options;
+  const TexelFit refined = FitTexel(s.x, wrong, s.obs.data(), s.obs.size(), s.photos, kFlash,
+                                    truth.diffuse_albedo, options);
+  EXPECT_LT(angle_deg(refined.normal), 0.5f);
+  ExpectRecovered(truth, refined, 0.03);
+
+  options.refine_normals = false;
+  const TexelFit kept = FitTexel(s.x, wrong, s.obs.data(), s.obs.size(), s.photos, kFlash,
+                                 truth.diffuse_albedo, options);
+  EXPECT_NEAR(angle_deg(kept.normal), 6.0f, 1e-3f);
+  EXPECT_GT(kept.rms_error, 2 * refined.rms_error);
+}
+
 TEST(FitTexel, TooFewSamplesKeepPrior) {
   Material truth;
   truth.diffuse_albedo = {0.5f, 0.5f, 0.5f};
