@@ -1,4 +1,4 @@
-#!/ usr / bin / env python3
+#!/usr/bin/env python3
 """Writes a copy of an OBJ mesh with Gaussian noise on every vertex position (isotropic, sigma in
 metres, seeded) and its normals dropped, so that relume recomputes them from the noisy surface.
 UVs and faces are kept: the copy shares the original's UV layout, which lets `relume evaluate`
@@ -7,6 +7,7 @@ compare refined normals with the original's (issue: normals within half the pert
     scripts/perturb_mesh.py truth/mesh.obj noisy.obj --sigma 0.0005 --seed 1
 """
 import argparse
+import os
 import random
 import sys
 
@@ -39,7 +40,6 @@ def main():
             out.append(line)
     with open(args.target + ".tmp", "w") as f:
         f.write("\n".join(out) + "\n")
-    import os
     os.replace(args.target + ".tmp", args.target)
 
 
