@@ -37,6 +37,10 @@ struct FitOptions {
   // its prior a Gaussian of this width on the tangent offset (0.15 ≈ 8.5°) about the mesh's.
   bool refine_normals = true;
   float normal_prior_sigma = 0.15f;
+  // In the second pass a texel's normal starts from, and is pulled towards, the mean of its
+  // neighbours' first-pass normals: the noise of one texel's estimate averages out, while a
+  // mesh's error, which spans many texels, stays corrected.
+  float neighbourhood_normal_sigma = 0.05f;
 
   void Check() const;
 };
@@ -48,6 +52,9 @@ struct TexelPrior {
   glm::vec3 f0{0.04f};
   float log_alpha = -1.386f;  // log 0.25
   float diffuse_sigma = 0.2f, f0_sigma = 0.2f, log_alpha_sigma = 1.5f;
+  // The normal to refine about; zero: the mesh's. Its prior's width (tangent offset).
+  glm::vec3 normal{0.0f};
+  float normal_sigma = 0.15f;
 };
 
 // The options' dielectric prior around a diffuse estimate (the first pass's prior).

@@ -21,7 +21,9 @@ void FitOptions::Check() const {
   if (!(min_alpha > 0 && min_alpha < max_alpha && max_alpha <= 1.0f)) {
     Fail("alpha bounds must satisfy 0 < min < max <= 1");
   }
-  if (!(normal_prior_sigma > 0)) Fail("the normal prior's width must be positive");
+  if (!(normal_prior_sigma > 0) || !(neighbourhood_normal_sigma > 0)) {
+    Fail("the normal priors' widths must be positive");
+  }
 }
 
 namespace {
@@ -148,7 +150,7 @@ Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
   Cost cost{&samples, options.smith_g, prior};
   cost.n = n;
   TangentFrame(n, &cost.t1, &cost.t2);
-  cost.normal_sigma = options.normal_prior_sigma;
+  cost.normal_sigma = prior.normal_sigma;
   Function function(cost);
   Eigen::Matrix<double, Cost::kParams, 1> p;
   p.template head<7>() = start;
@@ -219,12 +221,16 @@ TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options) 
   prior.diffuse_sigma = options.prior_diffuse_sigma;
   prior.f0_sigma = options.prior_f0_sigma;
   prior.log_alpha_sigma = options.prior_log_alpha_sigma;
+  prior.normal_sigma = options.normal_prior_sigma;
   return prior;
 }
 
-TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
-                  const std::vector<PhotoGeometry>& photos, double flash_intensity,
+TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observation* obs,
+                  size_t count, const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const TexelPrior& prior, const FitOptions& options) {
+  const glm::vec3 n =
+      options.refine_normals && glm::dot(prior.normal, prior.normal) > 0.5f ? prior.normal
+                                                                           : mesh_normal;
   std::vector<FitSample> samples;
   samples.reserve(count);
   for (size_t i = 0; i < count; ++i) {
@@ -309,16 +315,22 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
   const uint32_t texel = atlas.texel_of_index[t];
   const int cx = int(texel % res), cy = int(texel / res);
   std::vector<float> channel[4];
+  glm::vec3 normal_sum(0.0f);
   for (int y = cy - r; y <= cy + r; ++y) {
     for (int x = cx - r; x <= cx + r; ++x) {
       const int k = atlas.Lookup(x, y);
       if (k < 0 || fits[k].confidence <= 0) continue;
       for (int c = 0; c < 3; ++c) channel[c].push_back(fits[k].material.specular_f0[c]);
       channel[3].push_back(std::log(fits[k].material.alpha));
+      normal_sum += fits[k].normal;
     }
   }
   TexelPrior prior = base;
   if (channel[3].size() < 3) return prior;
+  if (options.refine_normals && glm::length(normal_sum) > 1e-6f) {
+    prior.normal = glm::normalize(normal_sum);
+    prior.normal_sigma = options.neighbourhood_normal_sigma;
+  }
   auto median = [](std::vector<float>& v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];

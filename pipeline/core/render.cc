@@ -111,6 +111,7 @@ struct Renderer::Impl {
   // The fit's refined normal per atlas texel (the atlas' own where the map has none): the
   // fitted model is shaded with the normals it was fitted with.
   std::vector<glm::vec3> fitted_normals;
+  bool refined_normals = false;  // false: the map is the mesh's normals; shade with the mesh's
 
   explicit Impl(const Bundle& b)
       : bundle(b), scene(b.mesh), photos(PhotoGeometries(b.cameras, b.flash)) {
@@ -123,7 +124,9 @@ struct Renderer::Impl {
       const uint32_t texel = b.atlas.texel_of_index[t];
       const glm::vec3 n = map.Rgb(int(texel % uint32_t(map.width)), int(texel / uint32_t(map.width)));
       const float len = glm::length(n);
-      if (std::isfinite(len) && len > 0.5f) fitted_normals[t] = n / len;
+      if (!(std::isfinite(len) && len > 0.5f)) continue;
+      fitted_normals[t] = n / len;
+      refined_normals |= glm::dot(fitted_normals[t], b.atlas.normals[t]) < 0.99999f;
     }
   }
 
@@ -348,7 +351,7 @@ struct Renderer::Impl {
     if (!cache) {
       cache = std::make_unique<IrradianceCache>(
           bundle.atlas, scene, light, o.irradiance_samples, o.shadows,
-          o.method == RenderMethod::kFitted ? &fitted_normals : nullptr);
+          o.method == RenderMethod::kFitted && refined_normals ? &fitted_normals : nullptr);
     }
     return *cache;
   }
@@ -373,7 +376,7 @@ struct Renderer::Impl {
     s.v = -dir;
     s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
     const TexelFootprint fp = Footprint(bundle.atlas, s.texel);
-    if (o.method == RenderMethod::kFitted) s.n = FittedNormal(fp, s.n);
+    if (o.method == RenderMethod::kFitted && refined_normals) s.n = FittedNormal(fp, s.n);
     if (glm::dot(s.n, s.v) < 0) {
       // The shading normal faces away from the viewer at grazing silhouettes: bend it just
       // enough to face the camera.

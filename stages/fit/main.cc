@@ -3,13 +3,29 @@
 #include <spdlog/spdlog.h>
 
 #include "relume/fitting.h"
+#include "relume/json_io.h"
 #include "relume/shoot.h"
 #include "relume/stage.h"
+
+namespace {
+
+// An imported mesh is usually the object's known, exact geometry (refining its normals only
+// adds the fit's noise: about 2 degrees, and 1.8 dB PSNR-L under the flash on suzanne); a mesh
+// from multi-view stereo carries its own errors, which refinement halves.
+bool MeshWasImported(const relume::fs::path& ws) {
+  const relume::fs::path record = ws / "mesh" / "record.json";
+  if (!relume::fs::exists(record)) return true;
+  const relume::Json json = relume::ReadJsonFile(record);
+  return json.value("parameters", relume::Json::object()).value("import_mesh", false);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   std::string shoot_dir, workspace;
   relume::FitOptions options;
-  bool force = false, no_smith = false, no_normals = false;
+  bool force = false, no_smith = false;
+  std::string normals = "auto";
   return relume::StageMain("fit", argc, argv, [&](CLI::App& app) {
     app.add_option("shoot", shoot_dir, "Shoot folder")->required();
     app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
@@ -18,21 +34,26 @@ int main(int argc, char** argv) {
     app.add_option("--min-samples", options.min_samples, "Samples needed to fit a texel")
         ->capture_default_str();
     app.add_flag("--no-smith", no_smith, "Leave Smith shadowing-masking out of the model");
-    app.add_flag("--no-normal-refinement", no_normals, "Keep the mesh's normals");
+    app.add_option("--normals", normals,
+                   "refine (fit a correction per texel), keep (the mesh's), or auto: refine a "
+                   "mesh built from the photos, keep an imported one")
+        ->check(CLI::IsMember({"auto", "refine", "keep"}))
+        ->capture_default_str();
     app.add_option("--normal-prior", options.normal_prior_sigma,
                    "Width of the prior that keeps a refined normal near the mesh's (tangent "
                    "offset; 0.15 is about 8.5 degrees)")
         ->capture_default_str();
     app.add_flag("--force", force, "Rerun even when up to date");
   }, [&] {
-    options.smith_g = !no_smith;
-    options.refine_normals = !no_normals;
-    options.Check();
     const relume::fs::path ws(workspace);
+    options.smith_g = !no_smith;
+    options.refine_normals = normals == "refine" || (normals == "auto" && !MeshWasImported(ws));
+    options.Check();
     const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
     const relume::Json params = {{"iterations", options.max_iterations},
                                  {"min_samples", options.min_samples},
                                  {"smith_g", options.smith_g},
+                                 {"normals", normals},
                                  {"refine_normals", options.refine_normals},
                                  {"normal_prior_sigma", options.normal_prior_sigma}};
     relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
