@@ -20,7 +20,10 @@ struct SeparationOptions {
   int resolution = 1024;         // atlas texels per side
   float min_cosine = 0.1f;       // drop samples more grazing than this (n.v and n.l)
   float mask_threshold = 0.5f;   // mask value above which a pixel is object
-  std::vector<std::string> held_out;  // photos left out (for validation)
+  std::vector<std::string> held_out;  // photos left out by name (for validation)
+  // Every Nth photo of the shoot's order (the Nth, 2Nth, ...) is also left out, so that the
+  // report can predict photos the fit never saw; 0 = none.
+  int holdout_every = 10;
 
   void Check() const;
 };
@@ -46,11 +49,16 @@ CameraSet MatchCamerasToShoot(const Shoot& shoot, const CameraSet& cameras);
 std::vector<PhotoGeometry> PhotoGeometries(const CameraSet& cameras,
                                            const FlashCalibration& flash);
 
+// The photos of `cameras` (in order) that separate leaves out: those named in
+// `options.held_out` and every `holdout_every`-th one.
+std::vector<std::string> HeldOutPhotos(const CameraSet& cameras, const SeparationOptions& options);
+
 struct SeparationResult {
   TexelAtlas atlas;
   SampleStack samples;     // linear radiance per photo that sees each texel
   Image diffuse_estimate;  // RGB at atlas resolution
   size_t photos_used = 0;
+  std::vector<std::string> held_out;  // HeldOutPhotos(): no samples from these
 };
 
 SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, const Mesh& mesh,

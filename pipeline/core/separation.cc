@@ -19,6 +19,22 @@ void SeparationOptions::Check() const {
   if (resolution < 16 || resolution > 8192) Fail("--resolution must be in [16, 8192]");
   if (!(min_cosine >= 0.0f && min_cosine < 1.0f)) Fail("--min-cosine must be in [0, 1)");
   if (!(mask_threshold > 0.0f && mask_threshold < 1.0f)) Fail("mask threshold must be in (0, 1)");
+  if (holdout_every < 0 || holdout_every == 1) {
+    Fail("--holdout-every must be 0 (none) or at least 2 (got {})", holdout_every);
+  }
+}
+
+std::vector<std::string> HeldOutPhotos(const CameraSet& cameras,
+                                       const SeparationOptions& options) {
+  std::vector<std::string> out;
+  for (size_t p = 0; p < cameras.cameras.size(); ++p) {
+    const std::string& name = cameras.cameras[p].image_name;
+    const bool named =
+        std::find(options.held_out.begin(), options.held_out.end(), name) != options.held_out.end();
+    const bool periodic = options.holdout_every > 0 && (p + 1) % options.holdout_every == 0;
+    if (named || periodic) out.push_back(name);
+  }
+  return out;
 }
 
 SampleGeometry ObservationGeometry(const glm::vec3& x, const glm::vec3& n,
@@ -162,14 +178,19 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
                atlas.Count());
   const RayScene scene(mesh);
   const std::vector<PhotoGeometry> photos = PhotoGeometries(cameras, shoot.flash);
+  result.held_out = HeldOutPhotos(cameras, options);
+  if (!result.held_out.empty()) {
+    spdlog::info("{} of {} photos held out for validation (no samples from them)",
+                 result.held_out.size(), cameras.cameras.size());
+  }
 
   std::vector<PendingSample> pending;
   Progress progress("photos projected onto the atlas", cameras.cameras.size());
   for (size_t p = 0; p < cameras.cameras.size(); ++p) {
     const Camera& camera = cameras.cameras[p];
     progress.Advance();
-    if (std::find(options.held_out.begin(), options.held_out.end(), camera.image_name) !=
-        options.held_out.end()) {
+    if (std::find(result.held_out.begin(), result.held_out.end(), camera.image_name) !=
+        result.held_out.end()) {
       continue;
     }
     const Photo photo = ReadPhoto(shoot.ImagePath(camera.image_name));

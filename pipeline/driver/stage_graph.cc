@@ -40,7 +40,8 @@ std::vector<std::string> StageArguments(const std::string& stage, const RunOptio
     args = {"--workspace", ws};
     if (!o.import_mesh.empty()) args.insert(args.end(), {"--import-mesh", o.import_mesh});
   } else if (stage == "separate") {
-    args = {shoot, "--workspace", ws, "--resolution", std::to_string(o.resolution)};
+    args = {shoot, "--workspace", ws, "--resolution", std::to_string(o.resolution),
+            "--holdout-every", std::to_string(o.holdout_every)};
   } else if (stage == "fit" || stage == "bake") {
     args = {shoot, "--workspace", ws};
   } else if (stage == "relight") {

@@ -15,6 +15,7 @@ struct RunOptions {
   std::string from, to, only;
   bool force = false;
   int resolution = 1024;
+  int holdout_every = 10;  // separate's --holdout-every (photos kept for the report)
   std::string lights;  // relight's light file; default: SHOOT/lights.json when present
   std::string method = "ibr";
 

@@ -16,7 +16,10 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--min-cosine", options.min_cosine, "Drop samples more grazing than this")
         ->capture_default_str();
-    app.add_option("--hold-out", options.held_out, "Photos left out (for validation)");
+    app.add_option("--hold-out", options.held_out, "Photos left out by name (for validation)");
+    app.add_option("--holdout-every", options.holdout_every,
+                   "Leave every Nth photo out of the samples, for the report's prediction (0: none)")
+        ->capture_default_str();
     app.add_flag("--force", force, "Rerun even when up to date");
   }, [&] {
     options.Check();
@@ -27,7 +30,8 @@ int main(int argc, char** argv) {
     if (!shoot.masks_dir.empty()) inputs.push_back(shoot.masks_dir);
     const relume::Json params = {{"resolution", options.resolution},
                                  {"min_cosine", options.min_cosine},
-                                 {"held_out", options.held_out}};
+                                 {"held_out", options.held_out},
+                                 {"holdout_every", options.holdout_every}};
     relume::StageRun run(ws, "separate", params, inputs);
     if (!force && run.UpToDate()) {
       spdlog::info("separate is up to date; skipping (use --force to rerun)");
@@ -41,7 +45,11 @@ int main(int argc, char** argv) {
     relume::WriteAtlas(run.Output() / "atlas.bin", result.atlas);
     relume::WriteSampleStack(run.Output() / "samples.bin", result.samples);
     relume::WriteImage(run.Output() / "diffuse_estimate.exr", result.diffuse_estimate, true);
+    // The held-out photos keep their cameras in cameras.json; this says which they are.
+    relume::WriteJsonFileAtomic(run.Output() / "holdout.json",
+                                {{"holdout_every", options.holdout_every},
+                                 {"held_out", result.held_out}});
     run.Commit({{"texels", result.atlas.Count()}, {"samples", result.samples.obs.size()},
-                {"photos_used", result.photos_used}});
+                {"photos_used", result.photos_used}, {"held_out", result.held_out}});
   });
 }
