@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   // Tools that are stage executables of their own: forward the arguments untouched.
   const std::vector<std::string> tools = {"evaluate", "relight", "sfm", "mesh", "separate",
-                                          "fit", "bake", "export"};
+                                          "fit", "bake", "export", "report"};
   if (argc >= 2 && std::find(tools.begin(), tools.end(), argv[1]) != tools.end()) {
     try {
       std::vector<std::string> args(argv + 2, argv + argc);
@@ -89,13 +89,16 @@ int main(int argc, char** argv) {
   run->add_flag("--force", options.force, "Rerun stages even when up to date");
   run->add_option("--resolution", options.resolution, "Atlas texels per side")
       ->capture_default_str();
+  run->add_option("--holdout-every", options.holdout_every,
+                  "separate leaves every Nth photo out, for `relume report` (0: none)")
+      ->capture_default_str();
   run->add_option("--lights", options.lights, "Light JSON for relight (default SHOOT/lights.json)");
   run->add_option("--method", options.method, "relight method: ibr or fitted")
       ->capture_default_str();
   std::string bundle;
   CLI::App* validate = app.add_subcommand("validate", "Check a bundle's schema, files and checksums");
   validate->add_option("bundle", bundle, "Bundle folder")->required();
-  app.footer("Other commands: relume evaluate|relight|sfm|mesh|separate|fit|bake --help");
+  app.footer("Other commands: relume evaluate|relight|report|sfm|mesh|separate|fit|bake --help");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
