@@ -1,0 +1,230 @@
+// The report's Shoot section: photo count, contact sheet, EXIF summary, camera positions and
+// per-photo registration.
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <map>
+#include <mutex>
+
+#include <spdlog/fmt/fmt.h>
+#include <tbb/parallel_for.h>
+
+#include "relume/colmap_model.h"
+#include "relume/error.h"
+#include "relume/mesh.h"
+#include "relume/report.h"
+#include "relume/report_images.h"
+#include "relume/report_svg.h"
+#include "relume/stage.h"
+
+namespace relume {
+
+namespace fs = std::filesystem;
+using report::Escape;
+using report::Num;
+
+namespace {
+
+// The EXIF fields a photographer checks, as OIIO names them, with the label shown.
+const std::vector<std::pair<std::string, std::vector<std::string>>>& ExifFields() {
+  static const std::vector<std::pair<std::string, std::vector<std::string>>> fields = {
+      {"camera", {"Make", "Model"}},
+      {"lens", {"Exif:LensModel"}},
+      {"focal length (mm)", {"Exif:FocalLength"}},
+      {"exposure (s)", {"ExposureTime"}},
+      {"aperture (f/)", {"FNumber"}},
+      {"ISO", {"Exif:PhotographicSensitivity", "Exif:ISOSpeedRatings"}},
+      {"flash", {"Exif:Flash", "exif:Fired"}},
+  };
+  return fields;
+}
+
+std::string AttributeText(const OIIO::ImageSpec& spec, const std::string& name) {
+  const OIIO::ParamValue* p = spec.find_attribute(name);
+  if (!p) return "";
+  if (p->type() == OIIO::TypeDesc::FLOAT) {
+    const float v = p->get_float();
+    return v > 0 && v < 0.5f ? fmt::format("1/{:.0f}", 1.0 / v) : fmt::format("{:g}", v);
+  }
+  return std::string(spec.get_string_attribute(name, p->get_string()));
+}
+
+// One photo's EXIF values per field label ("" when absent).
+std::vector<std::string> ReadExif(const fs::path& path) {
+  std::vector<std::string> values;
+  auto in = OIIO::ImageInput::open(path.string());
+  for (const auto& [label, names] : ExifFields()) {
+    std::string value;
+    if (in) {
+      for (const std::string& name : names) {
+        const std::string v = AttributeText(in->spec(), name);
+        if (!v.empty()) value += (value.empty() ? "" : " ") + v;
+        if (!v.empty() && label != "camera") break;
+      }
+    }
+    values.push_back(value);
+  }
+  return values;
+}
+
+// A thumbnail in display values with a coloured frame for its state.
+Image Thumbnail(const fs::path& path, int cell, const glm::vec3& frame) {
+  const Image photo = ReadImage(path, /*assume_linear=*/true);  // raw codes = display values
+  const glm::ivec2 size = report::FitSize(photo.width, photo.height, cell);
+  Image small = report::Resize(photo, size.x, size.y);
+  if (small.channels != 3) {
+    Image rgb(small.width, small.height, 3);
+    for (int y = 0; y < small.height; ++y) {
+      for (int x = 0; x < small.width; ++x) rgb.SetRgb(x, y, glm::vec3(small.At(x, y, 0)));
+    }
+    small = rgb;
+  }
+  for (int y = 0; y < small.height; ++y) {
+    for (int x = 0; x < small.width; ++x) {
+      if (std::min({x, y, small.width - 1 - x, small.height - 1 - y}) < 3) small.SetRgb(x, y, frame);
+    }
+  }
+  return small;
+}
+
+}  // namespace
+
+report::Section ShootSection(const ReportContext& ctx, Json* json) {
+  report::Section s{"shoot", "Shoot", ""};
+  if (!ctx.shoot) {
+    s.html = report::NotAvailable("No shoot: " + ctx.shoot_problem);
+    *json = {{"available", false}, {"why", ctx.shoot_problem}};
+    return s;
+  }
+  const Shoot& shoot = *ctx.shoot;
+  const size_t n = shoot.image_names.size();
+  auto held_out = [&](const std::string& name) {
+    return std::find(ctx.held_out.begin(), ctx.held_out.end(), name) != ctx.held_out.end();
+  };
+  auto has_camera = [&](const std::string& name) {
+    return ctx.cameras && ctx.cameras->Find(name) != nullptr;
+  };
+
+  // Thumbnails and EXIF, one pass over the photos.
+  std::vector<Image> thumbs(n);
+  std::vector<std::vector<std::string>> exif(n);
+  Progress progress("photos read for the contact sheet", n);
+  tbb::parallel_for(size_t(0), n, [&](size_t i) {
+    const std::string& name = shoot.image_names[i];
+    const glm::vec3 frame = !has_camera(name) ? glm::vec3(0.6f)
+                            : held_out(name)  ? glm::vec3(0.88f, 0.48f, 0.0f)
+                                              : glm::vec3(0.16f, 0.44f, 0.86f);
+    thumbs[i] = Thumbnail(shoot.ImagePath(name), ctx.options.thumbnail_width, frame);
+    exif[i] = ReadExif(shoot.ImagePath(name));
+    progress.Advance();
+  });
+  progress.Done();
+  const int cell = ctx.options.thumbnail_width;
+  int cell_h = 1;
+  for (const Image& t : thumbs) cell_h = std::max(cell_h, t.height);
+  report::WriteDisplayPng(ctx.out / "contact_sheet.png",
+                          report::ContactSheet(thumbs, 8, cell, cell_h));
+
+  size_t registered = 0, held = 0;
+  for (const std::string& name : shoot.image_names) {
+    if (has_camera(name)) ++registered;
+    if (held_out(name)) ++held;
+  }
+  s.html += report::KeyValues(
+      {{"photos", std::to_string(n)},
+       {"with a camera", fmt::format("{} ({} without: dropped)", registered, n - registered)},
+       {"held out for prediction", std::to_string(held)},
+       {"masks", shoot.masks_dir.empty() ? "none (object = rendered silhouette)" : "yes"},
+       {"flash", fmt::format("offset ({:.3f}, {:.3f}, {:.3f}) m in the camera frame, "
+                             "intensity {:.4g}",
+                             shoot.flash.offset_camera.x, shoot.flash.offset_camera.y,
+                             shoot.flash.offset_camera.z, shoot.flash.intensity)}});
+  if (registered < n) {
+    s.html += report::Warning(fmt::format("{} of {} photos have no camera and are not used.",
+                                          n - registered, n));
+  }
+  s.html += "<h3>Contact sheet</h3>";
+  s.html += report::Figure("contact_sheet.png",
+                           "All photos in the shoot's order. Frame: blue = used, orange = held "
+                           "out for prediction, grey = no camera (dropped).", 0);
+
+  // EXIF summary: each field's distinct values with their photo counts.
+  s.html += "<h3>EXIF summary</h3>";
+  std::vector<std::vector<std::string>> exif_rows;
+  Json exif_json = Json::object();
+  for (size_t f = 0; f < ExifFields().size(); ++f) {
+    std::map<std::string, size_t> counts;
+    for (size_t i = 0; i < n; ++i) ++counts[exif[i][f].empty() ? "(not recorded)" : exif[i][f]];
+    std::string cell_html;
+    for (const auto& [value, count] : counts) {
+      cell_html += (cell_html.empty() ? "" : "<br>") + Escape(value) + fmt::format(" &times; {}", count);
+      exif_json[ExifFields()[f].first][value] = count;
+    }
+    exif_rows.push_back({Escape(ExifFields()[f].first), cell_html});
+  }
+  s.html += report::Table({"field", "values (photos)"}, exif_rows);
+
+  // Camera positions around the object.
+  s.html += "<h3>Camera positions</h3>";
+  if (ctx.cameras) {
+    std::vector<report::CameraMark> marks;
+    for (const Camera& c : ctx.cameras->cameras) {
+      marks.push_back({c.Center(), c.Forward(), held_out(c.image_name) ? 1 : 0});
+    }
+    glm::dvec3 lo(1), hi(0);
+    const fs::path mesh_path = ctx.Stage("mesh") / "mesh.obj";
+    if (ctx.HasRecord("mesh") && fs::exists(mesh_path)) {
+      const Mesh mesh = ReadMesh(mesh_path);
+      lo = glm::dvec3(1e300);
+      hi = glm::dvec3(-1e300);
+      for (const glm::vec3& p : mesh.positions) {
+        lo = glm::min(lo, glm::dvec3(p));
+        hi = glm::max(hi, glm::dvec3(p));
+      }
+    }
+    s.html += report::CameraPlot(marks, lo, hi);
+  } else {
+    s.html += report::NotAvailable("No cameras: the sfm stage has not run.");
+  }
+
+  // Registration per photo.
+  std::string source = "none";
+  double colmap_error = std::nan("");
+  if (ctx.HasRecord("sfm")) {
+    source = ctx.records["sfm"].value("summary", Json::object()).value("source", "unknown");
+    const fs::path sparse = ctx.Stage("sfm") / "sparse";
+    if (source == "colmap" && fs::is_directory(sparse)) {
+      const ColmapModel model = ReadColmapModel(sparse);
+      double sum = 0;
+      for (const SparsePoint& p : model.points) sum += p.error;
+      if (!model.points.empty()) colmap_error = sum / double(model.points.size());
+    }
+  }
+  const std::string reprojection =
+      source == "import"   ? "imported, not measured"
+      : source == "colmap" ? (std::isfinite(colmap_error)
+                                  ? "COLMAP model mean " + Num(colmap_error, 3) + " px (per photo not recorded)"
+                                  : "COLMAP ran; not recorded")
+                           : "sfm has not run";
+  s.html += "<h3>Registration per photo</h3>";
+  s.html += "<p>Reprojection error: " + Escape(reprojection) + ".</p>";
+  std::vector<std::vector<std::string>> rows;
+  Json photos = Json::array();
+  for (size_t i = 0; i < n; ++i) {
+    const std::string& name = shoot.image_names[i];
+    const std::string state = !has_camera(name) ? "dropped" : held_out(name) ? "held out" : "registered";
+    rows.push_back({std::to_string(i + 1), Escape(name),
+                    state == "dropped" ? "<span class=\"bad\">dropped</span>" : Escape(state)});
+    photos.push_back({{"name", name}, {"state", state}});
+  }
+  s.html += report::Table({"#", "photo", "state"}, rows, "scroll");
+
+  *json = {{"available", true}, {"photos", n}, {"registered", registered}, {"held_out", held},
+           {"dropped", n - registered}, {"masks", !shoot.masks_dir.empty()},
+           {"camera_source", source}, {"reprojection", reprojection},
+           {"colmap_mean_reprojection_error_px", std::isfinite(colmap_error) ? Json(colmap_error) : Json()},
+           {"exif", exif_json}, {"per_photo", photos}};
+  return s;
+}
+
+}  // namespace relume
