@@ -5,10 +5,15 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 "$ROOT/scripts/install-deps.sh"
 "$ROOT/scripts/build.sh"
-# The Khronos glTF validator (npm) for export_test; without npm that check is skipped.
-if command -v npm >/dev/null 2>&1 && [ ! -d "$ROOT/build/node_modules/gltf-validator" ]; then
-  npm install --silent --no-save --no-audit --no-fund --prefix "$ROOT/build" gltf-validator \
-    || echo "test.sh: gltf-validator could not be installed; export_test skips validation"
+# npm modules for the tests: the Khronos glTF validator (export_test) and playwright-core,
+# which drives Debian's chromium for report_test. Installed together: `npm install --no-save`
+# removes modules it was not given. Without npm those checks are skipped.
+NODE_MODULES="$ROOT/build/node_modules"
+if command -v npm >/dev/null 2>&1 &&
+   { [ ! -d "$NODE_MODULES/gltf-validator" ] || [ ! -d "$NODE_MODULES/playwright-core" ]; }; then
+  npm install --silent --no-save --no-audit --no-fund --prefix "$ROOT/build" \
+    gltf-validator playwright-core \
+    || echo "test.sh: npm modules could not be installed; export_test and report_test skip those checks"
 fi
 cd "$ROOT/build"
 ctest --output-on-failure -j2
