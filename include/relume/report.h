@@ -17,11 +17,11 @@ namespace relume {
 
 struct ReportOptions {
   std::filesystem::path workspace;
-  std::filesystem::path shoot;       // empty: the shoot the sfm stage recorded
-  int thumbnail_width = 160;         // contact sheet cells
-  int render_width = 480;            // geometry / coverage renderings
-  int prediction_max_size = 0;       // long side of the held-out renderings; 0: photo size
-  int pixel_samples = 4;             // per pixel, in the held-out renderings
+  std::filesystem::path shoot;  // empty: the shoot the sfm stage recorded
+  int thumbnail_width = 160;    // contact sheet cells
+  int render_width = 480;       // geometry / coverage renderings
+  int prediction_max_size = 0;  // long side of the held-out renderings; 0: photo size
+  int pixel_samples = 4;        // per pixel, in the held-out renderings
   // Under-sampling flags (the paper's aliasing warning): fewer photos than this, or halfway
   // vectors within a narrower cone (half-angle, degrees), are too few for reliable relighting.
   int coverage_min_photos = 5;
@@ -33,12 +33,12 @@ struct ReportOptions {
 // What the sections share: the workspace's records and the shoot.
 struct ReportContext {
   ReportOptions options;
-  std::filesystem::path out;             // where images and index.html go
+  std::filesystem::path out;  // where images and index.html go
   std::optional<Shoot> shoot;
-  std::string shoot_problem;             // why `shoot` is missing
-  std::optional<CameraSet> cameras;      // separate's (all photos) or sfm's
-  std::vector<std::string> held_out;     // photos separate left out
-  Json records = Json::object();         // stage folder -> record.json
+  std::string shoot_problem;          // why `shoot` is missing
+  std::optional<CameraSet> cameras;   // separate's (all photos) or sfm's
+  std::vector<std::string> held_out;  // photos separate left out
+  Json records = Json::object();      // stage folder -> record.json
 
   std::filesystem::path Stage(const std::string& folder) const {
     return options.workspace / folder;

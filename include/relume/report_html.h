@@ -26,9 +26,9 @@ std::string NotAvailable(const std::string& why);
 std::string Warning(const std::string& text);
 
 struct Section {
-  std::string id;     // anchor
+  std::string id;  // anchor
   std::string title;
-  std::string html;   // body
+  std::string html;  // body
 };
 
 // The whole page: title, table of contents, sections.

@@ -16,7 +16,8 @@ using report::Escape;
 using report::Num;
 
 void ReportOptions::Check() const {
-  if (thumbnail_width < 16 || thumbnail_width > 1024) Fail("--thumbnail-width must be in [16, 1024]");
+  if (thumbnail_width < 16 || thumbnail_width > 1024)
+    Fail("--thumbnail-width must be in [16, 1024]");
   if (render_width < 32 || render_width > 4096) Fail("--render-width must be in [32, 4096]");
   if (prediction_max_size < 0) Fail("--prediction-max-size must be 0 (photo size) or positive");
   if (pixel_samples < 1 || pixel_samples > 256) Fail("--pixel-samples must be in [1, 256]");
@@ -29,8 +30,8 @@ void ReportOptions::Check() const {
 namespace {
 
 const std::vector<std::string>& StageFolders() {
-  static const std::vector<std::string> folders = {"sfm", "mesh", "separate", "fit", "bundle",
-                                                   "relight"};
+  static const std::vector<std::string> folders = {"sfm", "mesh",   "separate",
+                                                   "fit", "bundle", "relight"};
   return folders;
 }
 
@@ -49,8 +50,7 @@ std::string FileTimeUtc(const fs::path& path) {
   std::error_code ec;
   const auto time = fs::last_write_time(path, ec);
   if (ec) return "";
-  const std::time_t t =
-      std::chrono::system_clock::to_time_t(std::chrono::file_clock::to_sys(time));
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::file_clock::to_sys(time));
   std::tm tm{};
   gmtime_r(&t, &tm);
   char text[32];
@@ -100,7 +100,8 @@ ReportContext LoadReportContext(const ReportOptions& options, const fs::path& ou
   if (ctx.HasRecord("separate") && fs::exists(holdout)) {
     const Json json = ReadJsonFile(holdout);
     const Json& list = RequireField(json, "held_out", holdout.string());
-    if (!list.is_array()) Fail("{}: \"held_out\" must be an array of photo names", holdout.string());
+    if (!list.is_array())
+      Fail("{}: \"held_out\" must be an array of photo names", holdout.string());
     for (const Json& name : list) ctx.held_out.push_back(name.get<std::string>());
   }
   return ctx;
@@ -137,11 +138,12 @@ report::Section RunSection(const ReportContext& ctx, Json* json) {
   } else {
     colmap = "sfm has not run";
   }
-  s.html += report::KeyValues({{"relume", Escape(RELUME_VERSION)},
-                               {"COLMAP", Escape(colmap)},
-                               {"workspace", Escape(fs::absolute(ctx.options.workspace).string())}});
-  s.html += "<details><summary>All parameters and summaries</summary>" + parameters +
-            "</details>\n";
+  s.html +=
+      report::KeyValues({{"relume", Escape(RELUME_VERSION)},
+                         {"COLMAP", Escape(colmap)},
+                         {"workspace", Escape(fs::absolute(ctx.options.workspace).string())}});
+  s.html +=
+      "<details><summary>All parameters and summaries</summary>" + parameters + "</details>\n";
   *json = {{"stages", stages}, {"relume_version", RELUME_VERSION}, {"colmap", colmap}};
   return s;
 }
@@ -149,25 +151,25 @@ report::Section RunSection(const ReportContext& ctx, Json* json) {
 Json WriteReport(const ReportOptions& options, const fs::path& out) {
   fs::create_directories(out);
   const ReportContext ctx = LoadReportContext(options, out);
-  Json json = {{"format", "relume-report"}, {"schema_version", 1},
+  Json json = {{"format", "relume-report"},
+               {"schema_version", 1},
                {"workspace", fs::absolute(options.workspace).string()}};
   if (ctx.shoot) json["shoot"] = fs::absolute(ctx.shoot->root).string();
   std::vector<report::Section> sections;
   using Builder = report::Section (*)(const ReportContext&, Json*);
   const std::vector<std::pair<const char*, Builder>> builders = {
-      {"shoot", ShootSection},       {"geometry", GeometrySection},
-      {"coverage", CoverageSection}, {"fit", FitSection},
-      {"prediction", PredictionSection}, {"run", RunSection}};
+      {"shoot", ShootSection}, {"geometry", GeometrySection},     {"coverage", CoverageSection},
+      {"fit", FitSection},     {"prediction", PredictionSection}, {"run", RunSection}};
   for (const auto& [name, build] : builders) {
     spdlog::info("report: {}", name);
     Json part = Json::object();
     sections.push_back(build(ctx, &part));
     json[name] = part;
   }
-  const std::string subtitle =
-      ctx.shoot ? "Shoot " + fs::absolute(ctx.shoot->root).string() + ", workspace " +
-                      fs::absolute(options.workspace).string()
-                : "Workspace " + fs::absolute(options.workspace).string();
+  const std::string subtitle = ctx.shoot
+                                   ? "Shoot " + fs::absolute(ctx.shoot->root).string() +
+                                         ", workspace " + fs::absolute(options.workspace).string()
+                                   : "Workspace " + fs::absolute(options.workspace).string();
   WriteTextFileAtomic(out / "index.html",
                       report::Page("relume validation report", subtitle, sections));
   WriteJsonFileAtomic(out / "report.json", json);

@@ -22,10 +22,10 @@ float Luminance(const Image& image, int x, int y) {
 }
 
 struct MapView {
-  std::string file;       // in WS/fit/maps/
+  std::string file;  // in WS/fit/maps/
   std::string title;
   std::string x_label;
-  double lo, hi;          // histogram and ramp range (ramp only for scalar maps)
+  double lo, hi;  // histogram and ramp range (ramp only for scalar maps)
   enum { kColour, kNormal, kRamp } display;
 };
 
@@ -80,8 +80,9 @@ report::Section FitSection(const ReportContext& ctx, Json* json) {
     for (int y = 0; y < map.height; ++y) {
       for (int x = 0; x < map.width; ++x) {
         if (!surface(x, y)) continue;
-        values.push_back(view.display == MapView::kNormal ? map.At(x, y, std::min(2, map.channels - 1))
-                                                          : Luminance(map, x, y));
+        values.push_back(view.display == MapView::kNormal
+                             ? map.At(x, y, std::min(2, map.channels - 1))
+                             : Luminance(map, x, y));
       }
     }
     double lo = view.lo, hi = view.hi;
@@ -108,14 +109,16 @@ report::Section FitSection(const ReportContext& ctx, Json* json) {
     }
     const std::string png = "fit_" + fs::path(view.file).stem().string() + ".png";
     report::WriteDisplayPng(ctx.out / png, display);
-    const std::string range =
-        view.display == MapView::kRamp ? fmt::format(" (ramp {} to {})", Num(lo, 3), Num(hi, 3)) : "";
+    const std::string range = view.display == MapView::kRamp
+                                  ? fmt::format(" (ramp {} to {})", Num(lo, 3), Num(hi, 3))
+                                  : "";
     figures += report::Figure(png, view.title + range, 300);
     plots += report::Histogram(values, {view.title, view.x_label, lo, hi, 40});
     std::vector<double> sorted = values;
     std::sort(sorted.begin(), sorted.end());
     const double median = sorted.empty() ? std::nan("") : sorted[sorted.size() / 2];
-    maps_json[fs::path(view.file).stem().string()] = {{"median", median}, {"texels", values.size()}};
+    maps_json[fs::path(view.file).stem().string()] = {{"median", median},
+                                                      {"texels", values.size()}};
   }
   s.html += figures + "<div class=\"plots\">" + plots + "</div>";
   *json = {{"available", true}, {"maps", maps_json}, {"summary", summary}};

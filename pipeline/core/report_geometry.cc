@@ -70,15 +70,17 @@ report::Section GeometrySection(const ReportContext& ctx, Json* json) {
     area += 0.5 * glm::length(glm::cross(b - a, c - a));
   }
   const glm::dvec3 size = hi - lo;
-  s.html += report::KeyValues(
-      {{"vertices", std::to_string(mesh.positions.size())},
-       {"triangles", std::to_string(mesh.FaceCount())},
-       {"bounding box", fmt::format("{:.1f} &times; {:.1f} &times; {:.1f} mm", size.x * 1e3,
-                                    size.y * 1e3, size.z * 1e3)},
-       {"surface area", fmt::format("{:.1f} cm&sup2;", area * 1e4)},
-       {"UV coordinates", mesh.HasUVs() ? "yes" : "no"}});
-  *json = {{"available", true}, {"vertices", mesh.positions.size()},
-           {"triangles", mesh.FaceCount()}, {"bbox_m", {size.x, size.y, size.z}},
+  s.html +=
+      report::KeyValues({{"vertices", std::to_string(mesh.positions.size())},
+                         {"triangles", std::to_string(mesh.FaceCount())},
+                         {"bounding box", fmt::format("{:.1f} &times; {:.1f} &times; {:.1f} mm",
+                                                      size.x * 1e3, size.y * 1e3, size.z * 1e3)},
+                         {"surface area", fmt::format("{:.1f} cm&sup2;", area * 1e4)},
+                         {"UV coordinates", mesh.HasUVs() ? "yes" : "no"}});
+  *json = {{"available", true},
+           {"vertices", mesh.positions.size()},
+           {"triangles", mesh.FaceCount()},
+           {"bbox_m", {size.x, size.y, size.z}},
            {"area_m2", area}};
   int k = 0;
   for (const Camera* view : ViewCameras(ctx)) {
@@ -103,10 +105,11 @@ report::Section GeometrySection(const ReportContext& ctx, Json* json) {
                                  {"surface texels", std::to_string(inside)},
                                  {"utilisation", Num(100.0 * inside / total, 1) + " %"},
                                  {"gutter texels", std::to_string(atlas.Count() - inside)}});
-    s.html += report::Figure("atlas_charts.png",
-                             "UV charts on the atlas (green: surface, dark: gutter, grey: unused)",
-                             384);
-    (*json)["atlas"] = {{"resolution", atlas.resolution}, {"surface_texels", inside},
+    s.html +=
+        report::Figure("atlas_charts.png",
+                       "UV charts on the atlas (green: surface, dark: gutter, grey: unused)", 384);
+    (*json)["atlas"] = {{"resolution", atlas.resolution},
+                        {"surface_texels", inside},
                         {"utilisation", inside / total}};
   } else {
     s.html += report::NotAvailable("Atlas utilisation: the separate stage has not run.");
@@ -128,8 +131,8 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
     return s;
   }
   const TexelAtlas atlas = ReadAtlas(ctx.Stage("separate") / "atlas.bin");
-  const SampleStack samples = ReadSampleStack(ctx.Stage("separate") / "samples.bin",
-                                              atlas.Count(), uint32_t(ctx.cameras->cameras.size()));
+  const SampleStack samples = ReadSampleStack(ctx.Stage("separate") / "samples.bin", atlas.Count(),
+                                              uint32_t(ctx.cameras->cameras.size()));
   const std::vector<PhotoGeometry> photos = PhotoGeometries(*ctx.cameras, ctx.shoot->flash);
 
   // Per texel: photos that see it, and the half-angle of the cone around their mean halfway
@@ -182,15 +185,14 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
   const double fraction = surface ? double(flagged) / double(surface) : 0.0;
   s.html += report::KeyValues(
       {{"surface texels", std::to_string(surface)},
-       {"photos per texel", fmt::format("median {}, 5th percentile {}, maximum {}",
-                                        Num(Percentile(counts, 0.5), 0),
-                                        Num(Percentile(counts, 0.05), 0),
-                                        Num(Percentile(counts, 1.0), 0))},
+       {"photos per texel",
+        fmt::format("median {}, 5th percentile {}, maximum {}", Num(Percentile(counts, 0.5), 0),
+                    Num(Percentile(counts, 0.05), 0), Num(Percentile(counts, 1.0), 0))},
        {"halfway-vector cone (half-angle)",
         fmt::format("median {}&deg;, 5th percentile {}&deg;", Num(Percentile(spreads, 0.5), 1),
                     Num(Percentile(spreads, 0.05), 1))},
-       {"seen by no photo", fmt::format("{} texels ({} %)", unseen,
-                                        Num(surface ? 100.0 * unseen / surface : 0.0, 1))},
+       {"seen by no photo",
+        fmt::format("{} texels ({} %)", unseen, Num(surface ? 100.0 * unseen / surface : 0.0, 1))},
        {"under-sampled", fmt::format("{} texels ({} %)", flagged, Num(100.0 * fraction, 1))}});
   const std::string rule = fmt::format(
       "A texel is flagged under-sampled when fewer than {} photos see it or their halfway "
@@ -200,14 +202,17 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
       "and its neighbours rather than on photos.",
       min_photos, Num(min_spread, 0));
   if (fraction > 0.05) {
-    s.html += report::Warning(fmt::format("{} % of the surface is under-sampled for reliable "
-                                          "relighting (dark in the maps below).",
-                                          Num(100.0 * fraction, 1)));
+    s.html +=
+        report::Warning(fmt::format("{} % of the surface is under-sampled for reliable "
+                                    "relighting (dark in the maps below).",
+                                    Num(100.0 * fraction, 1)));
   }
   s.html += "<p>" + rule + "</p>";
   s.html += report::Figure("coverage_photos.png",
                            fmt::format("Photos per texel on the atlas (0 to {:.0f}, colour ramp "
-                                       "dark purple to yellow)", max_count), 384);
+                                       "dark purple to yellow)",
+                                       max_count),
+                           384);
   s.html += report::Figure("coverage_spread.png",
                            "Halfway-vector cone half-angle per texel (0 to 90 degrees)", 384);
   s.html += report::Figure("coverage_flags.png",
@@ -217,19 +222,27 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
   for (const Camera* view : ViewCameras(ctx)) {
     const std::string a = fmt::format("coverage_photos_view{}.png", k);
     const std::string b = fmt::format("coverage_flags_view{}.png", k++);
-    report::WriteDisplayPng(ctx.out / a, report::RenderPainted(mesh, *view, ctx.options.render_width, count_map));
-    report::WriteDisplayPng(ctx.out / b, report::RenderPainted(mesh, *view, ctx.options.render_width, flag_map));
+    report::WriteDisplayPng(
+        ctx.out / a, report::RenderPainted(mesh, *view, ctx.options.render_width, count_map));
+    report::WriteDisplayPng(ctx.out / b,
+                            report::RenderPainted(mesh, *view, ctx.options.render_width, flag_map));
     s.html += report::Figure(a, "Photos per texel, seen from " + view->image_name);
     s.html += report::Figure(b, "Under-sampled regions (dark), seen from " + view->image_name);
   }
-  s.html += "<div class=\"plots\">" +
-            report::Histogram(counts, {"Photos per texel", "photos", 0.0, max_count, 40}) +
-            report::Histogram(spreads, {"Halfway-vector cone", "half-angle (degrees)", 0.0, 90.0, 45}) +
-            "</div>";
-  *json = {{"available", true}, {"surface_texels", surface}, {"unseen_texels", unseen},
-           {"under_sampled_texels", flagged}, {"under_sampled_fraction", fraction},
-           {"median_photos", Percentile(counts, 0.5)}, {"median_cone_deg", Percentile(spreads, 0.5)},
-           {"min_photos", min_photos}, {"min_spread_deg", min_spread}};
+  s.html +=
+      "<div class=\"plots\">" +
+      report::Histogram(counts, {"Photos per texel", "photos", 0.0, max_count, 40}) +
+      report::Histogram(spreads, {"Halfway-vector cone", "half-angle (degrees)", 0.0, 90.0, 45}) +
+      "</div>";
+  *json = {{"available", true},
+           {"surface_texels", surface},
+           {"unseen_texels", unseen},
+           {"under_sampled_texels", flagged},
+           {"under_sampled_fraction", fraction},
+           {"median_photos", Percentile(counts, 0.5)},
+           {"median_cone_deg", Percentile(spreads, 0.5)},
+           {"min_photos", min_photos},
+           {"min_spread_deg", min_spread}};
   return s;
 }
 

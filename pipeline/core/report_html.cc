@@ -11,12 +11,23 @@ std::string Escape(const std::string& text) {
   out.reserve(text.size());
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out.push_back(c);
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out.push_back(c);
     }
   }
   return out;
@@ -28,8 +39,7 @@ std::string Num(double value, int decimals) {
 }
 
 std::string Table(const std::vector<std::string>& header,
-                  const std::vector<std::vector<std::string>>& rows,
-                  const std::string& css_class) {
+                  const std::vector<std::vector<std::string>>& rows, const std::string& css_class) {
   std::string html = css_class.empty() ? "<table>" : "<table class=\"" + css_class + "\">";
   html += "<thead><tr>";
   for (const std::string& h : header) html += "<th>" + h + "</th>";
@@ -52,9 +62,10 @@ std::string KeyValues(const std::vector<std::pair<std::string, std::string>>& ro
 
 std::string Figure(const std::string& src, const std::string& caption, int display_width) {
   const std::string width = display_width > 0 ? fmt::format(" width=\"{}\"", display_width) : "";
-  return fmt::format("<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\"{2}></a>"
-                     "<figcaption>{1}</figcaption></figure>\n",
-                     Escape(src), Escape(caption), width);
+  return fmt::format(
+      "<figure><a href=\"{0}\"><img src=\"{0}\" alt=\"{1}\"{2}></a>"
+      "<figcaption>{1}</figcaption></figure>\n",
+      Escape(src), Escape(caption), width);
 }
 
 std::string NotAvailable(const std::string& why) {
@@ -101,8 +112,8 @@ std::string Page(const std::string& title, const std::string& subtitle,
   for (const Section& s : sections) html += "<a href=\"#" + s.id + "\">" + Escape(s.title) + "</a>";
   html += "</nav>\n";
   for (const Section& s : sections) {
-    html += "<section id=\"" + s.id + "\"><h2>" + Escape(s.title) + "</h2>\n" + s.html +
-            "</section>\n";
+    html +=
+        "<section id=\"" + s.id + "\"><h2>" + Escape(s.title) + "</h2>\n" + s.html + "</section>\n";
   }
   return html + "</body></html>\n";
 }

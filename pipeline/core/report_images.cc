@@ -40,8 +40,10 @@ glm::ivec2 FitSize(int width, int height, int max_side) {
 
 glm::vec3 Ramp(float t) {
   // Viridis at 5 stops, linearly interpolated (display values).
-  static const glm::vec3 stops[] = {{0.267f, 0.005f, 0.329f}, {0.231f, 0.322f, 0.545f},
-                                    {0.128f, 0.567f, 0.551f}, {0.369f, 0.789f, 0.383f},
+  static const glm::vec3 stops[] = {{0.267f, 0.005f, 0.329f},
+                                    {0.231f, 0.322f, 0.545f},
+                                    {0.128f, 0.567f, 0.551f},
+                                    {0.369f, 0.789f, 0.383f},
                                     {0.993f, 0.906f, 0.144f}};
   if (!std::isfinite(t)) return glm::vec3(0.85f);
   const float f = std::clamp(t, 0.0f, 1.0f) * 4.0f;

@@ -52,7 +52,8 @@ Image SideBySide(const Image& photo, const Image& ibr, const Image& fitted,
     Image d(linear.width, linear.height, 3);
     for (int y = 0; y < linear.height; ++y) {
       for (int x = 0; x < linear.width; ++x) {
-        for (int c = 0; c < 3; ++c) d.At(x, y, c) = LinearToSrgb(std::clamp(linear.At(x, y, c), 0.0f, 1.0f));
+        for (int c = 0; c < 3; ++c)
+          d.At(x, y, c) = LinearToSrgb(std::clamp(linear.At(x, y, c), 0.0f, 1.0f));
       }
     }
     return d;
@@ -87,8 +88,8 @@ Target LoadTarget(const Shoot& shoot, const std::string& name, int width, int he
   if (!mask_path.empty()) {
     const Image mask = ReadImage(mask_path, true);
     if (mask.width != w || mask.height != h) {
-      Fail("{}: mask is {}x{} but its photo is {}x{}", mask_path.string(), mask.width,
-           mask.height, w, h);
+      Fail("{}: mask is {}x{} but its photo is {}x{}", mask_path.string(), mask.width, mask.height,
+           w, h);
     }
     for (int y = 0; y < h; ++y) {
       for (int x = 0; x < w; ++x) {
@@ -97,7 +98,8 @@ Target LoadTarget(const Shoot& shoot, const std::string& name, int width, int he
     }
     t.has_mask = true;
   }
-  t.linear = (width == w && height == h) ? photo.linear : report::Resize(photo.linear, width, height);
+  t.linear =
+      (width == w && height == h) ? photo.linear : report::Resize(photo.linear, width, height);
   const Image small = (width == w && height == h) ? usable : report::Resize(usable, width, height);
   t.usable.resize(size_t(width) * height);
   for (size_t i = 0; i < t.usable.size(); ++i) t.usable[i] = small.pixels[i] > 0.999f;
@@ -114,8 +116,9 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
   } else if (!ctx.HasRecord("bundle") || !fs::exists(ctx.Stage("bundle") / "manifest.json")) {
     why = "No prediction: the bake stage has not run (no bundle in the workspace).";
   } else if (ctx.held_out.empty()) {
-    why = "No prediction: no photo was held out (separate ran with --holdout-every 0 or "
-          "before held-out photos existed); rerun with --holdout-every 10.";
+    why =
+        "No prediction: no photo was held out (separate ran with --holdout-every 0 or "
+        "before held-out photos existed); rerun with --holdout-every 10.";
   } else if (!ctx.shoot) {
     why = "No prediction: " + ctx.shoot_problem;
   }
@@ -139,7 +142,8 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
   Progress progress("held-out photos predicted", ctx.held_out.size());
   for (const std::string& name : ctx.held_out) {
     const Camera* camera = bundle.cameras.Find(name);
-    if (!camera) Fail("{}: held-out photo {} has no camera in the bundle", ctx.Stage("bundle").string(), name);
+    if (!camera)
+      Fail("{}: held-out photo {} has no camera in the bundle", ctx.Stage("bundle").string(), name);
     Camera view = *camera;
     const glm::ivec2 size = report::FitSize(view.intrinsics.width, view.intrinsics.height,
                                             ctx.options.prediction_max_size);
@@ -163,8 +167,10 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
     ImageMetrics metrics[2];
     for (int m = 0; m < 2; ++m) {
       metrics[m] = CompareImages(rendered[m], target.linear, mask);
-      entry[methods[m]] = {{"psnr", metrics[m].psnr_l}, {"psnr_h", metrics[m].psnr_h},
-                           {"ssim", metrics[m].ssim}, {"pixels", metrics[m].pixels}};
+      entry[methods[m]] = {{"psnr", metrics[m].psnr_l},
+                           {"psnr_h", metrics[m].psnr_h},
+                           {"ssim", metrics[m].ssim},
+                           {"pixels", metrics[m].pixels}};
       row.push_back(Num(metrics[m].psnr_l, 2));
       row.push_back(Num(metrics[m].ssim, 4));
     }
@@ -179,10 +185,10 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
     const std::string png = "prediction_" + fs::path(name).stem().string() + ".png";
     report::WriteDisplayPng(ctx.out / png,
                             SideBySide(target.linear, rendered[0], rendered[1], mask, 320));
-    figures += report::Figure(png, fmt::format("{}: photo | ibr ({} dB) | fitted ({} dB) | "
-                                               "ibr error | fitted error (4×, colour ramp)",
-                                               name, Num(metrics[0].psnr_l, 1),
-                                               Num(metrics[1].psnr_l, 1)));
+    figures += report::Figure(
+        png, fmt::format("{}: photo | ibr ({} dB) | fitted ({} dB) | "
+                         "ibr error | fitted error (4×, colour ramp)",
+                         name, Num(metrics[0].psnr_l, 1), Num(metrics[1].psnr_l, 1)));
     spdlog::info("  {}: ibr PSNR {:.2f} dB SSIM {:.4f}, fitted PSNR {:.2f} dB SSIM {:.4f}", name,
                  metrics[0].psnr_l, metrics[0].ssim, metrics[1].psnr_l, metrics[1].ssim);
     photos.push_back(entry);
@@ -211,7 +217,10 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
   s.html += report::Table({"photo", "ibr PSNR", "ibr SSIM", "fitted PSNR", "fitted SSIM", "pixels"},
                           rows);
   s.html += figures;
-  *json = {{"available", true}, {"photos", photos}, {"mean", means}, {"measured", measured},
+  *json = {{"available", true},
+           {"photos", photos},
+           {"mean", means},
+           {"measured", measured},
            {"pixel_samples", ctx.options.pixel_samples}};
   return s;
 }

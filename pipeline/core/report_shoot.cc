@@ -81,7 +81,8 @@ Image Thumbnail(const fs::path& path, int cell, const glm::vec3& frame) {
   }
   for (int y = 0; y < small.height; ++y) {
     for (int x = 0; x < small.width; ++x) {
-      if (std::min({x, y, small.width - 1 - x, small.height - 1 - y}) < 3) small.SetRgb(x, y, frame);
+      if (std::min({x, y, small.width - 1 - x, small.height - 1 - y}) < 3)
+        small.SetRgb(x, y, frame);
     }
   }
   return small;
@@ -140,13 +141,14 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
                              shoot.flash.offset_camera.x, shoot.flash.offset_camera.y,
                              shoot.flash.offset_camera.z, shoot.flash.intensity)}});
   if (registered < n) {
-    s.html += report::Warning(fmt::format("{} of {} photos have no camera and are not used.",
-                                          n - registered, n));
+    s.html += report::Warning(
+        fmt::format("{} of {} photos have no camera and are not used.", n - registered, n));
   }
   s.html += "<h3>Contact sheet</h3>";
   s.html += report::Figure("contact_sheet.png",
                            "All photos in the shoot's order. Frame: blue = used, orange = held "
-                           "out for prediction, grey = no camera (dropped).", 0);
+                           "out for prediction, grey = no camera (dropped).",
+                           0);
 
   // EXIF summary: each field's distinct values with their photo counts.
   s.html += "<h3>EXIF summary</h3>";
@@ -157,7 +159,8 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     for (size_t i = 0; i < n; ++i) ++counts[exif[i][f].empty() ? "(not recorded)" : exif[i][f]];
     std::string cell_html;
     for (const auto& [value, count] : counts) {
-      cell_html += (cell_html.empty() ? "" : "<br>") + Escape(value) + fmt::format(" &times; {}", count);
+      cell_html +=
+          (cell_html.empty() ? "" : "<br>") + Escape(value) + fmt::format(" &times; {}", count);
       exif_json[ExifFields()[f].first][value] = count;
     }
     exif_rows.push_back({Escape(ExifFields()[f].first), cell_html});
@@ -201,29 +204,39 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     }
   }
   const std::string reprojection =
-      source == "import"   ? "imported, not measured"
-      : source == "colmap" ? (std::isfinite(colmap_error)
-                                  ? "COLMAP model mean " + Num(colmap_error, 3) + " px (per photo not recorded)"
-                                  : "COLMAP ran; not recorded")
-                           : "sfm has not run";
+      source == "import" ? "imported, not measured"
+      : source == "colmap"
+          ? (std::isfinite(colmap_error)
+                 ? "COLMAP model mean " + Num(colmap_error, 3) + " px (per photo not recorded)"
+                 : "COLMAP ran; not recorded")
+          : "sfm has not run";
   s.html += "<h3>Registration per photo</h3>";
   s.html += "<p>Reprojection error: " + Escape(reprojection) + ".</p>";
   std::vector<std::vector<std::string>> rows;
   Json photos = Json::array();
   for (size_t i = 0; i < n; ++i) {
     const std::string& name = shoot.image_names[i];
-    const std::string state = !has_camera(name) ? "dropped" : held_out(name) ? "held out" : "registered";
+    const std::string state = !has_camera(name) ? "dropped"
+                              : held_out(name)  ? "held out"
+                                                : "registered";
     rows.push_back({std::to_string(i + 1), Escape(name),
                     state == "dropped" ? "<span class=\"bad\">dropped</span>" : Escape(state)});
     photos.push_back({{"name", name}, {"state", state}});
   }
   s.html += report::Table({"#", "photo", "state"}, rows, "scroll");
 
-  *json = {{"available", true}, {"photos", n}, {"registered", registered}, {"held_out", held},
-           {"dropped", n - registered}, {"masks", !shoot.masks_dir.empty()},
-           {"camera_source", source}, {"reprojection", reprojection},
-           {"colmap_mean_reprojection_error_px", std::isfinite(colmap_error) ? Json(colmap_error) : Json()},
-           {"exif", exif_json}, {"per_photo", photos}};
+  *json = {{"available", true},
+           {"photos", n},
+           {"registered", registered},
+           {"held_out", held},
+           {"dropped", n - registered},
+           {"masks", !shoot.masks_dir.empty()},
+           {"camera_source", source},
+           {"reprojection", reprojection},
+           {"colmap_mean_reprojection_error_px",
+            std::isfinite(colmap_error) ? Json(colmap_error) : Json()},
+           {"exif", exif_json},
+           {"per_photo", photos}};
   return s;
 }
 

@@ -34,20 +34,22 @@ std::string Histogram(const std::vector<double>& values, const HistogramSpec& sp
   const double bw = double(pw) / counts.size();
   for (size_t b = 0; b < counts.size(); ++b) {
     const double bh = ph * double(counts[b]) / double(peak);
-    svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" "
-                       "fill=\"{}\"/>",
-                       left + b * bw, top + ph - bh, std::max(bw - 0.5, 0.5), bh, spec.colour);
+    svg += fmt::format(
+        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" "
+        "fill=\"{}\"/>",
+        left + b * bw, top + ph - bh, std::max(bw - 0.5, 0.5), bh, spec.colour);
   }
-  svg += fmt::format("<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#333\"/>"
-                     "<line x1=\"{0}\" y1=\"{3}\" x2=\"{0}\" y2=\"{1}\" stroke=\"#333\"/>",
-                     left, top + ph, left + pw, top);
+  svg += fmt::format(
+      "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#333\"/>"
+      "<line x1=\"{0}\" y1=\"{3}\" x2=\"{0}\" y2=\"{1}\" stroke=\"#333\"/>",
+      left, top + ph, left + pw, top);
   for (int k = 0; k <= 4; ++k) {
     const double v = spec.lo + (spec.hi - spec.lo) * k / 4.0;
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
                        left + pw * k / 4.0, top + ph + 14, Num(v, std::abs(spec.hi) < 10 ? 2 : 0));
   }
-  svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", left - 4, top + 8,
-                     peak);
+  svg +=
+      fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", left - 4, top + 8, peak);
   svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">0</text>", left - 4, top + ph);
   svg += fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{} ({} values)</text>",
                      left + pw / 2, h - 6, Escape(spec.x_label), finite);
@@ -86,20 +88,21 @@ std::string View(const std::vector<CameraMark>& cameras, const glm::dvec3& box_m
       size, Escape(title), size - 8, Escape(axes));
   if (box) {
     const glm::dvec2 p0 = px(box_min), p1 = px(box_max);
-    svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" "
-                       "fill=\"#e8e0d0\" stroke=\"#8a7a5a\"/>",
-                       std::min(p0.x, p1.x), std::min(p0.y, p1.y), std::abs(p1.x - p0.x),
-                       std::abs(p1.y - p0.y));
+    svg += fmt::format(
+        "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" "
+        "fill=\"#e8e0d0\" stroke=\"#8a7a5a\"/>",
+        std::min(p0.x, p1.x), std::min(p0.y, p1.y), std::abs(p1.x - p0.x), std::abs(p1.y - p0.y));
   }
   const char* colours[] = {"#2a6fdb", "#e07b00", "#999999"};
   const double arrow = 0.06 * extent;
   for (const CameraMark& c : cameras) {
     const glm::dvec2 p = px(c.center), q = px(c.center + arrow * c.forward);
     const char* colour = colours[std::clamp(c.state, 0, 2)];
-    svg += fmt::format("<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
-                       "stroke=\"{}\" stroke-width=\"1\"/><circle cx=\"{:.1f}\" cy=\"{:.1f}\" "
-                       "r=\"2.6\" fill=\"{}\"/>",
-                       p.x, p.y, q.x, q.y, colour, p.x, p.y, colour);
+    svg += fmt::format(
+        "<line x1=\"{:.1f}\" y1=\"{:.1f}\" x2=\"{:.1f}\" y2=\"{:.1f}\" "
+        "stroke=\"{}\" stroke-width=\"1\"/><circle cx=\"{:.1f}\" cy=\"{:.1f}\" "
+        "r=\"2.6\" fill=\"{}\"/>",
+        p.x, p.y, q.x, q.y, colour, p.x, p.y, colour);
   }
   return svg + "</svg>";
 }
@@ -111,9 +114,10 @@ std::string CameraPlot(const std::vector<CameraMark>& cameras, const glm::dvec3&
   std::string html = "<div class=\"plots\">";
   html += View(cameras, box_min, box_max, 0, 1, "Top view", "x right, y up (world)");
   html += View(cameras, box_min, box_max, 0, 2, "Side view", "x right, z up (world)");
-  html += "</div><p><span style=\"color:#2a6fdb\">&#9679;</span> used by separate and fit "
-          "&nbsp; <span style=\"color:#e07b00\">&#9679;</span> held out for prediction &nbsp; "
-          "lines: viewing direction";
+  html +=
+      "</div><p><span style=\"color:#2a6fdb\">&#9679;</span> used by separate and fit "
+      "&nbsp; <span style=\"color:#e07b00\">&#9679;</span> held out for prediction &nbsp; "
+      "lines: viewing direction";
   if (box_min.x <= box_max.x) html += "; shaded box: the mesh's bounding box";
   return html + "</p>\n";
 }

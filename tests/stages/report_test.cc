@@ -34,7 +34,7 @@ fs::path CopyOfBase(const fs::path& dir) {
 }
 
 const std::vector<std::string> kFast = {"--prediction-max-size", "160", "--pixel-samples", "2",
-                                        "--render-width", "240"};
+                                        "--render-width",        "240"};
 
 std::vector<std::string> ReportArgs(const fs::path& ws, std::vector<std::string> extra = {}) {
   std::vector<std::string> args = {"report", ws.string()};
@@ -46,8 +46,8 @@ std::vector<std::string> ReportArgs(const fs::path& ws, std::vector<std::string>
 // NODE_PATH holding playwright-core, or "" when node or the module is missing.
 std::string PlaywrightNodePath() {
   if (std::system("command -v node > /dev/null 2>&1") != 0) return "";
-  for (const fs::path& c : {testing::BinDir().parent_path() / "node_modules",
-                            testing::SourceDir() / "node_modules"}) {
+  for (const fs::path& c :
+       {testing::BinDir().parent_path() / "node_modules", testing::SourceDir() / "node_modules"}) {
     if (fs::exists(c / "playwright-core" / "package.json")) return c.string();
   }
   return "";
@@ -113,8 +113,9 @@ TEST(Report, NumbersFromHeldOutPhotos) {
       EXPECT_LE(ssim, 1.0) << p.dump();
       EXPECT_GT(p[method]["pixels"].get<int>(), 500) << p.dump();
     }
-    EXPECT_TRUE(fs::exists(ws / "report" /
-                           ("prediction_" + fs::path(p["photo"].get<std::string>()).stem().string() + ".png")));
+    EXPECT_TRUE(fs::exists(
+        ws / "report" /
+        ("prediction_" + fs::path(p["photo"].get<std::string>()).stem().string() + ".png")));
   }
   EXPECT_GT(prediction["mean"]["fitted"]["psnr"].get<double>(), 20.0);
 
