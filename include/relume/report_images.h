@@ -16,6 +16,8 @@ namespace relume::report {
 
 // Area-average resize (for downscaling; the first 3 channels and alpha when present).
 Image Resize(const Image& image, int width, int height);
+// The w x h rectangle at (x, y) of an image (inside it).
+Image Crop(const Image& image, int x, int y, int w, int h);
 // The size that fits `image` inside max_side x max_side, keeping its aspect (never larger).
 glm::ivec2 FitSize(int width, int height, int max_side);
 

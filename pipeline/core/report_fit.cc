@@ -62,7 +62,7 @@ report::Section FitSection(const ReportContext& ctx, Json* json) {
   s.html += report::KeyValues(facts);
   const std::vector<MapView> views = {
       {"diffuse_albedo.exr", "Diffuse albedo", "luminance", 0, 1, MapView::kColour},
-      {"specular_f0.exr", "Specular F0", "luminance", 0, 1, MapView::kColour},
+      {"specular_f0.exr", "Specular F0", "luminance", 0, 0, MapView::kColour},
       {"ggx_alpha.exr", "Roughness (GGX alpha)", "alpha", 0, 1, MapView::kRamp},
       {"normal.exr", "Normal (world, 0.5 + 0.5 n)", "n.z", -1, 1, MapView::kNormal},
       {"fit_error.exr", "Fit error (RMS relative residual)", "error", 0, 0, MapView::kRamp},
@@ -86,7 +86,7 @@ report::Section FitSection(const ReportContext& ctx, Json* json) {
       }
     }
     double lo = view.lo, hi = view.hi;
-    if (hi <= lo) {  // open-ended (error): up to the 99th percentile
+    if (hi <= lo) {  // open-ended (F0, error): up to the 99th percentile
       std::vector<double> sorted = values;
       std::sort(sorted.begin(), sorted.end());
       hi = sorted.empty() ? 1.0 : std::max(1e-6, sorted[size_t(0.99 * (sorted.size() - 1))]);

@@ -32,6 +32,16 @@ Image Resize(const Image& image, int width, int height) {
   return out;
 }
 
+Image Crop(const Image& image, int x, int y, int w, int h) {
+  Image out(w, h, image.channels);
+  for (int yy = 0; yy < h; ++yy) {
+    for (int xx = 0; xx < w; ++xx) {
+      for (int c = 0; c < image.channels; ++c) out.At(xx, yy, c) = image.At(x + xx, y + yy, c);
+    }
+  }
+  return out;
+}
+
 glm::ivec2 FitSize(int width, int height, int max_side) {
   if (max_side <= 0 || std::max(width, height) <= max_side) return {width, height};
   const double s = double(max_side) / std::max(width, height);
@@ -109,11 +119,7 @@ Image RenderPainted(const Mesh& mesh, const Camera& camera, int width, const Ima
   const int margin = std::max(4, (std::max(x1 - x0, y1 - y0)) / 12);
   x0 = std::max(0, x0 - margin), y0 = std::max(0, y0 - margin);
   x1 = std::min(size.x - 1, x1 + margin), y1 = std::min(size.y - 1, y1 + margin);
-  Image crop(x1 - x0 + 1, y1 - y0 + 1, 3);
-  for (int y = 0; y < crop.height; ++y) {
-    for (int x = 0; x < crop.width; ++x) crop.SetRgb(x, y, out.Rgb(x0 + x, y0 + y));
-  }
-  return crop;
+  return Crop(out, x0, y0, x1 - x0 + 1, y1 - y0 + 1);
 }
 
 Image ContactSheet(const std::vector<Image>& thumbnails, int columns, int cell_width,

@@ -27,7 +27,21 @@ namespace {
 // Photo | ibr | fitted | |ibr - photo| | |fitted - photo|, display values, 4x error gain.
 Image SideBySide(const Image& photo, const Image& ibr, const Image& fitted,
                  const std::vector<uint8_t>& mask, int panel_width) {
-  const glm::ivec2 size = report::FitSize(photo.width, photo.height, panel_width);
+  // Cropped to the compared pixels with a margin, so the object fills the panels.
+  glm::ivec2 lo(photo.width, photo.height), hi(-1, -1);
+  for (int y = 0; y < photo.height; ++y) {
+    for (int x = 0; x < photo.width; ++x) {
+      if (!mask[size_t(y) * photo.width + x]) continue;
+      lo = glm::min(lo, glm::ivec2(x, y));
+      hi = glm::max(hi, glm::ivec2(x, y));
+    }
+  }
+  if (hi.x < 0) lo = {0, 0}, hi = {photo.width - 1, photo.height - 1};
+  const int margin = std::max(4, std::max(hi.x - lo.x, hi.y - lo.y) / 10);
+  lo = glm::max(lo - margin, glm::ivec2(0));
+  hi = glm::min(hi + margin, glm::ivec2(photo.width - 1, photo.height - 1));
+  const glm::ivec2 crop = hi - lo + 1;
+  const glm::ivec2 size = report::FitSize(crop.x, crop.y, panel_width);
   const int gap = 4;
   Image out(5 * size.x + 4 * gap, size.y, 3, 1.0f);
   auto error = [&](const Image& r) {
@@ -60,7 +74,8 @@ Image SideBySide(const Image& photo, const Image& ibr, const Image& fitted,
   };
   const Image panels[] = {display(photo), display(ibr), display(fitted), error(ibr), error(fitted)};
   for (int p = 0; p < 5; ++p) {
-    const Image small = report::Resize(panels[p], size.x, size.y);
+    const Image small =
+        report::Resize(report::Crop(panels[p], lo.x, lo.y, crop.x, crop.y), size.x, size.y);
     for (int y = 0; y < size.y; ++y) {
       for (int x = 0; x < size.x; ++x) out.SetRgb(p * (size.x + gap) + x, y, small.Rgb(x, y));
     }
@@ -184,7 +199,7 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
     }
     const std::string png = "prediction_" + fs::path(name).stem().string() + ".png";
     report::WriteDisplayPng(ctx.out / png,
-                            SideBySide(target.linear, rendered[0], rendered[1], mask, 320));
+                            SideBySide(target.linear, rendered[0], rendered[1], mask, 300));
     figures += report::Figure(
         png, fmt::format("{}: photo | ibr ({} dB) | fitted ({} dB) | "
                          "ibr error | fitted error (4×, colour ramp)",

@@ -57,9 +57,17 @@ std::vector<std::string> ReadExif(const fs::path& path) {
     std::string value;
     if (in) {
       for (const std::string& name : names) {
-        const std::string v = AttributeText(in->spec(), name);
-        if (!v.empty()) value += (value.empty() ? "" : " ") + v;
-        if (!v.empty() && label != "camera") break;
+        std::string v = AttributeText(in->spec(), name);
+        if (v.empty()) continue;
+        if (name == "Exif:Flash") {
+          // EXIF Flash is a bit field; bit 0 says whether the camera's flash fired.
+          const int code = in->spec().get_int_attribute(name, 0);
+          v = fmt::format("{} (EXIF code {})", (code & 1) ? "fired" : "did not fire", code);
+        }
+        // "Canon" + "Canon EOS 5DS R": the model alone already names the make.
+        if (label == "camera" && !value.empty() && v.rfind(value, 0) == 0) value.clear();
+        value += (value.empty() ? "" : " ") + v;
+        if (label != "camera") break;
       }
     }
     values.push_back(value);
@@ -106,7 +114,11 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     return ctx.cameras && ctx.cameras->Find(name) != nullptr;
   };
 
-  // Thumbnails and EXIF, one pass over the photos.
+  // Thumbnails and EXIF, one pass over the photos. A large shoot gets smaller cells, so the
+  // sheet stays about 1200 pixels wide and a few screens tall.
+  const int cell =
+      n > 100 ? std::min(ctx.options.thumbnail_width, 96) : ctx.options.thumbnail_width;
+  const int columns = std::max(1, 1200 / (cell + 4));
   std::vector<Image> thumbs(n);
   std::vector<std::vector<std::string>> exif(n);
   Progress progress("photos read for the contact sheet", n);
@@ -115,16 +127,15 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     const glm::vec3 frame = !has_camera(name) ? glm::vec3(0.6f)
                             : held_out(name)  ? glm::vec3(0.88f, 0.48f, 0.0f)
                                               : glm::vec3(0.16f, 0.44f, 0.86f);
-    thumbs[i] = Thumbnail(shoot.ImagePath(name), ctx.options.thumbnail_width, frame);
+    thumbs[i] = Thumbnail(shoot.ImagePath(name), cell, frame);
     exif[i] = ReadExif(shoot.ImagePath(name));
     progress.Advance();
   });
   progress.Done();
-  const int cell = ctx.options.thumbnail_width;
   int cell_h = 1;
   for (const Image& t : thumbs) cell_h = std::max(cell_h, t.height);
   report::WriteDisplayPng(ctx.out / "contact_sheet.png",
-                          report::ContactSheet(thumbs, 8, cell, cell_h));
+                          report::ContactSheet(thumbs, columns, cell, cell_h));
 
   size_t registered = 0, held = 0;
   for (const std::string& name : shoot.image_names) {

@@ -46,7 +46,7 @@ std::string Histogram(const std::vector<double>& values, const HistogramSpec& sp
   for (int k = 0; k <= 4; ++k) {
     const double v = spec.lo + (spec.hi - spec.lo) * k / 4.0;
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
-                       left + pw * k / 4.0, top + ph + 14, Num(v, std::abs(spec.hi) < 10 ? 2 : 0));
+                       left + pw * k / 4.0, top + ph + 14, Num(v, std::abs(spec.hi) < 0.1 ? 3 : std::abs(spec.hi) < 10 ? 2 : 0));
   }
   svg +=
       fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", left - 4, top + 8, peak);
@@ -115,7 +115,7 @@ std::string CameraPlot(const std::vector<CameraMark>& cameras, const glm::dvec3&
   html += View(cameras, box_min, box_max, 0, 1, "Top view", "x right, y up (world)");
   html += View(cameras, box_min, box_max, 0, 2, "Side view", "x right, z up (world)");
   html +=
-      "</div><p><span style=\"color:#2a6fdb\">&#9679;</span> used by separate and fit "
+      "</div><p><span style=\"color:#2a6fdb\">&#9679;</span> registered (used by separate and fit) "
       "&nbsp; <span style=\"color:#e07b00\">&#9679;</span> held out for prediction &nbsp; "
       "lines: viewing direction";
   if (box_min.x <= box_max.x) html += "; shaded box: the mesh's bounding box";
