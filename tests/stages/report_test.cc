@@ -11,7 +11,9 @@
 #include <string>
 
 #include "relume/files.h"
+#include "relume/error.h"
 #include "relume/json_io.h"
+#include "relume/separation.h"
 #include "stage_runner.h"
 #include "test_paths.h"
 
@@ -58,6 +60,27 @@ fs::path Chromium() {
     if (fs::exists(p)) return p;
   }
   return {};
+}
+
+TEST(Report, HeldOutPhotosAreEveryNthAndThoseNamed) {
+  CameraSet cameras;
+  for (int i = 1; i <= 7; ++i) {
+    Camera c;
+    c.image_name = "p" + std::to_string(i) + ".jpg";
+    cameras.cameras.push_back(c);
+  }
+  SeparationOptions options;
+  options.holdout_every = 3;
+  options.held_out = {"p1.jpg"};
+  EXPECT_EQ(HeldOutPhotos(cameras, options),
+            (std::vector<std::string>{"p1.jpg", "p3.jpg", "p6.jpg"}));
+  options.holdout_every = 0;
+  options.held_out.clear();
+  EXPECT_TRUE(HeldOutPhotos(cameras, options).empty());
+  options.holdout_every = 1;  // would leave nothing to fit
+  EXPECT_THROW(options.Check(), Error);
+  options.holdout_every = -2;
+  EXPECT_THROW(options.Check(), Error);
 }
 
 TEST(Report, NumbersFromHeldOutPhotos) {
