@@ -33,9 +33,9 @@ void WriteDisplayPng(const std::filesystem::path& path, const Image& display);
 Image AtlasScalarImage(const TexelAtlas& atlas, const std::vector<float>& values, float lo,
                        float hi);
 
-// The mesh seen from `camera` (resized to `width`), each hit painted with the atlas-sized
-// display image `paint` (nearest texel; empty: mid grey) and shaded by |n.v| so the shape
-// reads; background white, cropped to the object. Display values.
+// The mesh seen from `camera`, cropped to the object and at most `width` on its long side:
+// each hit painted with the atlas-sized display image `paint` (nearest texel; empty: mid
+// grey) and shaded by |n.v| so the shape reads; background white. Display values.
 Image RenderPainted(const Mesh& mesh, const Camera& camera, int width, const Image& paint);
 
 // Thumbnails of `photos` (display values) in a grid `columns` wide, each `cell` pixels wide.

@@ -102,7 +102,10 @@ ReportContext LoadReportContext(const ReportOptions& options, const fs::path& ou
     const Json& list = RequireField(json, "held_out", holdout.string());
     if (!list.is_array())
       Fail("{}: \"held_out\" must be an array of photo names", holdout.string());
-    for (const Json& name : list) ctx.held_out.push_back(name.get<std::string>());
+    for (const Json& name : list) {
+      if (!name.is_string()) Fail("{}: \"held_out\" holds a non-string entry", holdout.string());
+      ctx.held_out.push_back(name.get<std::string>());
+    }
   }
   return ctx;
 }

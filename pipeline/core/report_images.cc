@@ -83,7 +83,10 @@ Image AtlasScalarImage(const TexelAtlas& atlas, const std::vector<float>& values
 }
 
 Image RenderPainted(const Mesh& mesh, const Camera& camera, int width, const Image& paint) {
-  const glm::ivec2 size = FitSize(camera.intrinsics.width, camera.intrinsics.height, width);
+  // Rendered at 3x the asked size, cropped to the object, then averaged down to `width`: the
+  // object fills the picture, with anti-aliased edges.
+  const glm::ivec2 size = {
+      3 * width, 3 * width * camera.intrinsics.height / std::max(camera.intrinsics.width, 1)};
   Camera view = camera;
   view.intrinsics = camera.intrinsics.Rescaled(size.x, size.y);
   const RayScene scene(mesh);
@@ -119,7 +122,9 @@ Image RenderPainted(const Mesh& mesh, const Camera& camera, int width, const Ima
   const int margin = std::max(4, (std::max(x1 - x0, y1 - y0)) / 12);
   x0 = std::max(0, x0 - margin), y0 = std::max(0, y0 - margin);
   x1 = std::min(size.x - 1, x1 + margin), y1 = std::min(size.y - 1, y1 + margin);
-  return Crop(out, x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  const Image crop = Crop(out, x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+  const glm::ivec2 shown = FitSize(crop.width, crop.height, width);
+  return Resize(crop, shown.x, shown.y);
 }
 
 Image ContactSheet(const std::vector<Image>& thumbnails, int columns, int cell_width,

@@ -43,10 +43,12 @@ std::string Histogram(const std::vector<double>& values, const HistogramSpec& sp
       "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2}\" y2=\"{1}\" stroke=\"#333\"/>"
       "<line x1=\"{0}\" y1=\"{3}\" x2=\"{0}\" y2=\"{1}\" stroke=\"#333\"/>",
       left, top + ph, left + pw, top);
+  const double span = std::abs(spec.hi);
+  const int decimals = span < 0.1 ? 3 : span < 10 ? 2 : 0;
   for (int k = 0; k <= 4; ++k) {
     const double v = spec.lo + (spec.hi - spec.lo) * k / 4.0;
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{}\" text-anchor=\"middle\">{}</text>",
-                       left + pw * k / 4.0, top + ph + 14, Num(v, std::abs(spec.hi) < 0.1 ? 3 : std::abs(spec.hi) < 10 ? 2 : 0));
+                       left + pw * k / 4.0, top + ph + 14, Num(v, decimals));
   }
   svg +=
       fmt::format("<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", left - 4, top + 8, peak);

@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
     app.add_option("--shoot", shoot, "Shoot folder (default: the one the sfm stage used)");
     app.add_option("--thumbnail-width", options.thumbnail_width, "Contact sheet cell width")
         ->capture_default_str();
-    app.add_option("--render-width", options.render_width, "Width of the mesh renderings")
+    app.add_option("--render-width", options.render_width, "Long side of the mesh renderings (cropped to the object)")
         ->capture_default_str();
     app.add_option("--prediction-max-size", options.prediction_max_size,
                    "Long side of the held-out renderings in pixels (0: the photo's size)")
@@ -49,8 +49,7 @@ int main(int argc, char** argv) {
         {"prediction_max_size", options.prediction_max_size},
         {"pixel_samples", options.pixel_samples},
         {"coverage_min_photos", options.coverage_min_photos},
-        {"coverage_min_spread_deg", options.coverage_min_spread_deg},
-        {"stages_present", inputs.size()}};
+        {"coverage_min_spread_deg", options.coverage_min_spread_deg}};
     relume::StageRun run(ws, "report", params, inputs);
     if (!force && run.UpToDate()) {
       spdlog::info("report is up to date; skipping (use --force to rerun)");
@@ -58,7 +57,9 @@ int main(int argc, char** argv) {
     }
     const relume::Json report = relume::WriteReport(options, run.Output());
     relume::Json summary = relume::Json::object();
-    if (report["prediction"].value("available", false)) summary["prediction"] = report["prediction"]["mean"];
+    if (report["prediction"].value("available", false)) {
+      summary["prediction"] = report["prediction"]["mean"];
+    }
     run.Commit(summary);
     spdlog::info("wrote {}", (run.FinalDir() / "index.html").string());
   });

@@ -52,14 +52,19 @@ if (!fs.existsSync(index)) {
       if (m.type() === 'error') problems.push(`console error: ${m.text()}`);
     });
     page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-    page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()} (${r.failure().errorText})`));
+    page.on('requestfailed', (r) => {
+      problems.push(`request failed: ${r.url()} (${r.failure().errorText})`);
+    });
     // An offline report requests nothing outside its folder.
     page.on('request', (r) => {
       if (!r.url().startsWith('file://')) problems.push(`network request: ${r.url()}`);
     });
     await page.goto(url.pathToFileURL(index).href, {waitUntil: 'load'});
     const images = await page.evaluate(() => Array.from(document.images).map((img) => ({
-      src: img.getAttribute('src'), complete: img.complete, width: img.naturalWidth})));
+      src: img.getAttribute('src'),
+      complete: img.complete,
+      width: img.naturalWidth,
+    })));
     for (const img of images) {
       if (!img.complete || img.width === 0) problems.push(`image did not load: ${img.src}`);
     }
