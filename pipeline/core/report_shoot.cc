@@ -9,8 +9,8 @@
 #include <spdlog/fmt/fmt.h>
 #include <tbb/parallel_for.h>
 
-#include "relume/colmap_model.h"
 #include "relume/error.h"
+#include "relume/json_io.h"
 #include "relume/mesh.h"
 #include "relume/report.h"
 #include "relume/report_images.h"
@@ -201,24 +201,34 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     s.html += report::NotAvailable("No cameras: the sfm stage has not run.");
   }
 
-  // Registration per photo.
+  // Registration per photo: sfm's registration.json gives COLMAP's observations and mean
+  // reprojection error per photo.
   std::string source = "none";
   double colmap_error = std::nan("");
+  std::map<std::string, std::pair<int, double>> per_photo_error;  // observations, mean px
   if (ctx.HasRecord("sfm")) {
     source = ctx.records["sfm"].value("summary", Json::object()).value("source", "unknown");
-    const fs::path sparse = ctx.Stage("sfm") / "sparse";
-    if (source == "colmap" && fs::is_directory(sparse)) {
-      const ColmapModel model = ReadColmapModel(sparse);
+    const fs::path registration = ctx.Stage("sfm") / "registration.json";
+    if (source == "colmap" && fs::is_regular_file(registration)) {
+      const Json reg = ReadJsonFile(registration);
       double sum = 0;
-      for (const SparsePoint& p : model.points) sum += p.error;
-      if (!model.points.empty()) colmap_error = sum / double(model.points.size());
+      int count = 0;
+      for (const Json& photo : reg.value("photos", Json::array())) {
+        if (!photo.is_object() || !photo.contains("mean_reprojection_error_px")) continue;
+        const int observations = photo.value("observations", 0);
+        const double error = photo.value("mean_reprojection_error_px", 0.0);
+        per_photo_error[photo.value("image", std::string())] = {observations, error};
+        sum += error * observations;
+        count += observations;
+      }
+      if (count > 0) colmap_error = sum / count;
     }
   }
   const std::string reprojection =
       source == "import" ? "imported, not measured"
       : source == "colmap"
           ? (std::isfinite(colmap_error)
-                 ? "COLMAP model mean " + Num(colmap_error, 3) + " px (per photo not recorded)"
+                 ? "COLMAP, mean over all observations " + Num(colmap_error, 3) + " px"
                  : "COLMAP ran; not recorded")
           : "sfm has not run";
   s.html += "<h3>Registration per photo</h3>";
@@ -230,11 +240,18 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     const std::string state = !has_camera(name) ? "dropped"
                               : held_out(name)  ? "held out"
                                                 : "registered";
+    const auto error = per_photo_error.find(name);
+    const bool measured = error != per_photo_error.end();
     rows.push_back({std::to_string(i + 1), Escape(name),
-                    state == "dropped" ? "<span class=\"bad\">dropped</span>" : Escape(state)});
-    photos.push_back({{"name", name}, {"state", state}});
+                    state == "dropped" ? "<span class=\"bad\">dropped</span>" : Escape(state),
+                    measured ? std::to_string(error->second.first) : "",
+                    measured ? Num(error->second.second, 3) : ""});
+    Json photo = {{"name", name}, {"state", state}};
+    if (measured) photo["mean_reprojection_error_px"] = error->second.second;
+    photos.push_back(photo);
   }
-  s.html += report::Table({"#", "photo", "state"}, rows, "scroll");
+  s.html += report::Table({"#", "photo", "state", "observations", "reprojection error (px)"},
+                          rows, "scroll");
 
   *json = {{"available", true},
            {"photos", n},
