@@ -1,7 +1,7 @@
 // Export of a bundle's fitted model to interchange formats: glTF 2.0 binary (.glb, metallic-
 // roughness PBR with KHR_materials_specular where the dielectric F0 is not 0.04) and OBJ + MTL
-// + PNG maps. The relightable parts that have no standard form (the IBR sample stacks, the
-// world-space refined normals) are not exported.
+// + PNG maps, both with the refined normals as a tangent-space normal map (tangent_space.h).
+// The IBR sample stacks have no standard form and are not exported.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +42,8 @@ std::vector<uint8_t> EncodePng(const Image& image, bool srgb);
 void WriteGlb(const std::filesystem::path& path, const Bundle& bundle);
 
 // Writes `path` (.obj) with a sibling .mtl and <stem>_diffuse.png, <stem>_specular.png (F0,
-// map_Ks) and <stem>_roughness.png (map_Pr), each atomically. Positions stay in relume's frame.
+// map_Ks), <stem>_roughness.png (map_Pr) and <stem>_normal.png (norm), each atomically.
+// Positions stay in relume's frame.
 void WriteObjExport(const std::filesystem::path& path, const Bundle& bundle);
 
 }  // namespace relume

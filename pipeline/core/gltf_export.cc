@@ -16,6 +16,7 @@
 #include "relume/error.h"
 #include "relume/files.h"
 #include "relume/json_io.h"
+#include "relume/tangent_space.h"
 
 namespace relume {
 
@@ -69,11 +70,7 @@ class BinWriter {
 };
 
 // A mesh with one vertex per distinct (position, uv, normal) corner.
-struct CornerMesh {
-  std::vector<glm::vec3> positions, normals;
-  std::vector<glm::vec2> uvs;  // relume's v-up UVs
-  std::vector<uint32_t> indices;
-};
+using CornerMesh = IndexedMesh;
 
 CornerMesh DedupeCorners(const Mesh& input) {
   if (!input.HasUVs()) Fail("the bundle's mesh has no UVs");
@@ -254,6 +251,9 @@ std::vector<uint8_t> EncodePng(const Image& image, bool srgb) {
 void WriteGlb(const fs::path& path, const Bundle& bundle) {
   const CornerMesh mesh = DedupeCorners(bundle.mesh);
   const PbrMaps pbr = ConvertToPbr(bundle.maps, bundle.atlas);
+  const std::vector<glm::vec4> tangents = ComputeTangents(mesh);
+  const Image normal_texture =
+      TangentSpaceNormals(bundle.maps.normal, bundle.atlas, mesh, tangents);
   BinWriter bin;
   Json buffer_views = Json::array();
   auto view = [&](size_t offset, int target) {
@@ -282,6 +282,10 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
                        {"count", n}, {"type", "VEC3"}});
   offset = bin.Align();
+  for (const glm::vec4& t : tangents) bin.F32(t.x), bin.F32(t.y), bin.F32(t.z), bin.F32(t.w);
+  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
+                       {"count", n}, {"type", "VEC4"}});
+  offset = bin.Align();
   for (const glm::vec2& uv : mesh.uvs) bin.F32(uv.x), bin.F32(1.0f - uv.y);  // glTF: t down
   accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
                        {"count", n}, {"type", "VEC2"}});
@@ -306,6 +310,9 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   pbr_json["metallicRoughnessTexture"] = {
       {"index", add_image(pbr.metallic_roughness, false, "metallic_roughness")}};
   Json material = {{"name", "relume_fitted"}, {"pbrMetallicRoughness", pbr_json}};
+  // Linear, like metallic-roughness: a normal texture holds vectors, not colours.
+  material["normalTexture"] = {{"index", add_image(normal_texture, false, "normal")},
+                               {"scale", 1.0}};
   Json extensions_used = Json::array();
   if (pbr.needs_specular) {
     const float s = pbr.specular_color_factor;
@@ -334,8 +341,9 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   node["rotation"] = Json::array({-0.70710678118654752, 0.0, 0.0, 0.70710678118654752});
   gltf["nodes"] = Json::array({node});
   Json primitive = Json::object();
-  primitive["attributes"] = {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 2}};
-  primitive["indices"] = 3;
+  primitive["attributes"] = {{"POSITION", 0}, {"NORMAL", 1}, {"TANGENT", 2},
+                             {"TEXCOORD_0", 3}};
+  primitive["indices"] = 4;
   primitive["material"] = 0;
   primitive["mode"] = 4;
   Json gltf_mesh = Json::object();
@@ -371,8 +379,8 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   glb.U32(0x004E4942);  // "BIN\0"
   glb.Bytes(bin_data);
   WriteFileAtomic(path, glb.Data().data(), glb.Size());
-  spdlog::info("wrote {} ({} vertices, {} triangles, {} textures{})", path.string(), n,
-               mesh.indices.size() / 3, images.size(),
+  spdlog::info("wrote {} ({} vertices with tangents, {} triangles, {} textures{})", path.string(),
+               n, mesh.indices.size() / 3, images.size(),
                pbr.needs_specular ? ", KHR_materials_specular" : "");
 }
 
@@ -398,7 +406,7 @@ void WriteObjExport(const fs::path& path, const Bundle& bundle) {
   const std::string stem = Stem(path);
   const std::string mtl_name = stem + ".mtl";
   const std::string kd = stem + "_diffuse.png", ks = stem + "_specular.png",
-                    pr = stem + "_roughness.png";
+                    pr = stem + "_roughness.png", nm = stem + "_normal.png";
   auto write_png = [&](const std::string& name, const Image& image, bool srgb) {
     const std::vector<uint8_t> png = EncodePng(image, srgb);
     WriteFileAtomic(dir / name, png.data(), png.size());
@@ -406,13 +414,15 @@ void WriteObjExport(const fs::path& path, const Bundle& bundle) {
   write_png(kd, diffuse, true);
   write_png(ks, specular, true);
   write_png(pr, roughness, false);
+  write_png(nm, TangentSpaceNormals(bundle.maps.normal, atlas, mesh, ComputeTangents(mesh)), false);
 
   std::ostringstream mtl;
   mtl << "# relume " << RELUME_VERSION << ": fitted Lambert + GGX (PBR MTL extension)\n"
-      << "# map_Ks is the GGX F0 (sRGB PNG); map_Pr the roughness sqrt(alpha) (linear PNG)\n"
+      << "# map_Ks is the GGX F0 (sRGB PNG); map_Pr the roughness sqrt(alpha) (linear PNG);\n"
+      << "# norm a tangent-space normal map (linear PNG, +Y = +v, MikkTSpace-like tangents)\n"
       << "newmtl relume_fitted\n"
       << "Ka 0 0 0\nKd 1 1 1\nKs 1 1 1\nPr 1\nPm 0\nillum 2\n"
-      << "map_Kd " << kd << "\nmap_Ks " << ks << "\nmap_Pr " << pr << "\n";
+      << "map_Kd " << kd << "\nmap_Ks " << ks << "\nmap_Pr " << pr << "\nnorm " << nm << "\n";
   WriteTextFileAtomic(dir / mtl_name, mtl.str());
 
   std::ostringstream obj;
@@ -432,7 +442,7 @@ void WriteObjExport(const fs::path& path, const Bundle& bundle) {
     obj << '\n';
   }
   WriteTextFileAtomic(path, obj.str());
-  spdlog::info("wrote {} (+ {}, {}, {}, {})", path.string(), mtl_name, kd, ks, pr);
+  spdlog::info("wrote {} (+ {}, {}, {}, {}, {})", path.string(), mtl_name, kd, ks, pr, nm);
 }
 
 }  // namespace relume

@@ -12,6 +12,7 @@
 
 #include "relume/files.h"
 #include "relume/gltf_export.h"
+#include "relume/image.h"
 #include "relume/json_io.h"
 #include "stage_runner.h"
 #include "test_paths.h"
@@ -92,12 +93,18 @@ TEST(Export, GlbAndObjFromBundle) {
   EXPECT_GT(vertices, 0u);
   EXPECT_EQ(acc[prim["attributes"]["NORMAL"].get<int>()]["count"], vertices);
   EXPECT_EQ(acc[prim["attributes"]["TEXCOORD_0"].get<int>()]["count"], vertices);
+  ASSERT_TRUE(prim["attributes"].contains("TANGENT"));
+  EXPECT_EQ(acc[prim["attributes"]["TANGENT"].get<int>()]["count"], vertices);
+  EXPECT_EQ(acc[prim["attributes"]["TANGENT"].get<int>()]["type"], "VEC4");
   const Json& indices = acc[prim["indices"].get<int>()];
   EXPECT_EQ(indices["componentType"], 5125);
   EXPECT_EQ(indices["count"].get<size_t>() % 3, 0u);
   for (const Json& a : acc) {
     const Json& v = gltf["bufferViews"][a["bufferView"].get<int>()];
-    const size_t width = a["type"] == "VEC3" ? 12 : a["type"] == "VEC2" ? 8 : 4;
+    const size_t width = a["type"] == "VEC4"   ? 16
+                         : a["type"] == "VEC3" ? 12
+                         : a["type"] == "VEC2" ? 8
+                                               : 4;
     EXPECT_EQ(v["byteLength"].get<size_t>(), a["count"].get<size_t>() * width);
     EXPECT_EQ(v["byteOffset"].get<size_t>() % 4, 0u);
     EXPECT_LE(v["byteOffset"].get<size_t>() + v["byteLength"].get<size_t>(), bin_length);
@@ -118,7 +125,9 @@ TEST(Export, GlbAndObjFromBundle) {
   const Json& material = gltf["materials"][0];
   ASSERT_TRUE(material["pbrMetallicRoughness"].contains("baseColorTexture"));
   ASSERT_TRUE(material["pbrMetallicRoughness"].contains("metallicRoughnessTexture"));
-  ASSERT_GE(gltf["images"].size(), 2u);
+  ASSERT_TRUE(material.contains("normalTexture"));
+  ASSERT_GE(gltf["images"].size(), 3u);
+  fs::path normal_png;
   for (const Json& image : gltf["images"]) {
     EXPECT_EQ(image["mimeType"], "image/png");
     EXPECT_FALSE(image.contains("uri"));
@@ -126,10 +135,32 @@ TEST(Export, GlbAndObjFromBundle) {
     const size_t at = bin_at + 8 + v["byteOffset"].get<size_t>();
     ASSERT_LE(at + 8, b.size());
     EXPECT_EQ(std::memcmp(&b[at], "\x89PNG\r\n\x1a\n", 8), 0);
+    if (image["name"] == "normal") {
+      normal_png = dir / "normal.png";
+      WriteFileAtomic(normal_png, &b[at], v["byteLength"].get<size_t>());
+    }
+  }
+  // The fit does not refine normals yet (the bundle's normal map is the interpolated mesh
+  // normal), so the tangent-space texture must be flat wherever the frames agree with the
+  // atlas's: a mismatch in rasterisation, interpolation or encoding would show here.
+  ASSERT_FALSE(normal_png.empty());
+  {
+    const int texture = material["normalTexture"]["index"];
+    EXPECT_EQ(gltf["images"][gltf["textures"][texture]["source"].get<int>()]["name"], "normal");
+    const Image n = ReadImage(normal_png, true);
+    ASSERT_EQ(n.channels, 3);
+    size_t off = 0;
+    for (int y = 0; y < n.height; ++y) {
+      for (int x = 0; x < n.width; ++x) {
+        if (glm::length(n.Rgb(x, y) - glm::vec3(0.5f, 0.5f, 1.0f)) > 0.02f) ++off;
+      }
+    }
+    EXPECT_LE(off, size_t(n.width) * n.height / 1000) << "texels off flat";
   }
 
   for (const char* name : {"suzanne.obj", "suzanne.mtl", "suzanne_diffuse.png",
-                           "suzanne_specular.png", "suzanne_roughness.png"}) {
+                           "suzanne_specular.png", "suzanne_roughness.png",
+                           "suzanne_normal.png"}) {
     EXPECT_TRUE(fs::exists(dir / "out" / name)) << name;
   }
   const std::string obj_text = ReadTextFile(obj);
@@ -150,6 +181,30 @@ TEST(Export, GlbAndObjFromBundle) {
                          dir);
   EXPECT_EQ(v.status, 0) << v.output;
   std::cout << v.output;
+}
+
+// Blender's own glTF importer (install-deps installs blender, so its absence is a failure):
+// tests/tools/blender_import.py checks the mesh, its UVs and the material's three textures.
+TEST(Export, BlenderImportsGlb) {
+  ASSERT_EQ(std::system("command -v blender > /dev/null 2>&1"), 0)
+      << "blender is not installed (scripts/install-deps.sh installs it)";
+  const fs::path dir = testing::TempDir("export_blender");
+  const fs::path glb = dir / "suzanne.glb";
+  const Result r = Exec("relume_export", {(BaseWorkspace() / "bundle").string(), "--gltf",
+                                          glb.string()}, dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  // HOME in the temp folder: Blender writes its user config there, not into the real home.
+  const std::string script = (testing::SourceDir() / "tests/tools/blender_import.py").string();
+  const Result b = Shell("HOME=" + Quote(dir.string()) +
+                             " blender -b --factory-startup --python-exit-code 1 --python " +
+                             Quote(script) + " -- " + Quote(glb.string()),
+                         dir);
+  EXPECT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(b.output.find("blender_import: OK"), std::string::npos) << b.output;
+  for (const char* socket : {"Base Color <- image", "Metallic <- image", "Roughness <- image",
+                             "Normal <- image"}) {
+    EXPECT_NE(b.output.find(socket), std::string::npos) << socket << "\n" << b.output;
+  }
 }
 
 TEST(Export, RefusesInvalidBundle) {
