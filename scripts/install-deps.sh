@@ -9,6 +9,8 @@ PACKAGES=(
   libceres-dev libembree-dev libopenimageio-dev openimageio-tools libopenmesh-dev
   libglm-dev libopencv-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libeigen3-dev libopenexr-dev
+  # export_test imports the .glb with Blender, whose glTF importer needs numpy (not a Depends)
+  blender python3-numpy
 )
 
 missing=()
