@@ -8,7 +8,7 @@ PACKAGES=(
   colmap
   libceres-dev libembree-dev libopenimageio-dev openimageio-tools libopenmesh-dev
   libglm-dev libopencv-dev libtbb-dev libcli11-dev nlohmann-json3-dev
-  libspdlog-dev libfmt-dev libgtest-dev libeigen3-dev libopenexr-dev
+  libspdlog-dev libfmt-dev libgtest-dev libeigen3-dev libopenexr-dev libtomlplusplus-dev
   # export_test imports the .glb with Blender, whose glTF importer needs numpy (not a Depends)
   blender python3-numpy
 )

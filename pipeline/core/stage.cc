@@ -4,8 +4,14 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include <spdlog/spdlog.h>
+#include <algorithm>
+#include <iostream>
+#include <optional>
 
+#include <spdlog/spdlog.h>
+#include <tbb/global_control.h>
+
+#include "relume/config.h"
 #include "relume/error.h"
 #include "relume/files.h"
 
@@ -77,6 +83,8 @@ StageRun::StageRun(fs::path workspace, std::string stage, Json parameters,
       stage_(std::move(stage)),
       parameters_(std::move(parameters)),
       start_(std::chrono::steady_clock::now()) {
+  // The shoot configuration's values for this stage (relume/config.h) are parameters too.
+  if (!ActiveStageConfig().empty()) parameters_["config"] = ActiveStageConfig();
   std::error_code ec;
   fs::create_directories(workspace_, ec);
   if (ec) Fail("{}: cannot create the workspace: {}", workspace_.string(), ec.message());
@@ -167,13 +175,38 @@ int StageMain(const std::string& stage, int argc, char** argv,
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   CLI::App app{"relume " + stage + " stage"};
   app.set_version_flag("--version", RELUME_VERSION);
+  // Every default is shown in --help and known to --print-defaults.
+  app.option_defaults()->always_capture_default();
   declare(app);
+  std::string config_file;
+  int threads = 0;
+  bool print_defaults = false;  // handled before parsing: required options need not be given
+  app.add_option("--config", config_file,
+                 "Shoot configuration (TOML): its [" + stage + "] table sets this stage's "
+                 "options by long name; the command line wins")
+      ->type_name("PATH");
+  app.add_option("--threads", threads, "Worker threads (0: all cores)");
+  app.add_flag("--print-defaults", print_defaults,
+               "Print the options a configuration may set (JSON) and exit");
+  if (WantsPrintDefaults(argc, argv)) {
+    std::cout << DescribeStage(stage, app).dump(2) << "\n";
+    return 0;
+  }
   try {
-    app.parse(argc, argv);
+    // The configuration's values go first, as if typed before the real arguments.
+    std::vector<std::string> args = StageConfigArguments(stage, app, argc, argv);
+    args.insert(args.end(), argv + 1, argv + argc);
+    std::reverse(args.begin(), args.end());  // CLI11 takes the vector back to front
+    app.parse(args);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const Error& e) {
+    spdlog::error("{}: {}", stage, e.what());
+    return 2;
   }
   spdlog::info("==== relume {} ====", stage);
+  std::optional<tbb::global_control> thread_limit;
+  if (threads > 0) thread_limit.emplace(tbb::global_control::max_allowed_parallelism, threads);
   try {
     run();
     return 0;
