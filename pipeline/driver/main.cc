@@ -10,15 +10,35 @@
 #include "relume/bundle.h"
 #include "relume/error.h"
 #include "relume/files.h"
+#include "shoot_config.h"
 #include "stage_graph.h"
 
 namespace {
 
+// relume run's own flags as configuration values (they override the files).
+relume::Json Overrides(const relume::RunOptions& o) {
+  relume::Json overrides = relume::Json::object();
+  if (!o.import_cameras.empty()) overrides["sfm"]["import-cameras"] = o.import_cameras;
+  if (!o.import_mesh.empty()) overrides["mesh"]["import-mesh"] = o.import_mesh;
+  if (o.resolution != 0) overrides["separate"]["resolution"] = o.resolution;
+  if (!o.lights.empty()) overrides["relight"]["lights"] = o.lights;
+  if (!o.method.empty()) overrides["relight"]["method"] = o.method;
+  return overrides;
+}
+
 int RunPipeline(relume::RunOptions options) {
   options.Check();
-  if (options.lights.empty() && relume::fs::exists(options.shoot / "lights.json")) {
-    options.lights = (options.shoot / "lights.json").string();
+  const relume::Json options_of = relume::StageOptions(
+      relume::ExecutableDir(), options.workspace / ".stage-options.json");
+  relume::Json config =
+      relume::ResolveShootConfig(options.shoot, options.config, Overrides(options), options_of);
+  relume::Json& lights = config["relight"]["lights"];
+  if (lights.get<std::string>().empty() && relume::fs::exists(options.shoot / "lights.json")) {
+    lights = relume::fs::absolute(options.shoot / "lights.json").lexically_normal().string();
   }
+  options.lights = lights.get<std::string>();
+  spdlog::info("configuration: {}",
+               relume::WriteResolvedConfig(options.workspace, config, options_of).string());
   const auto& names = relume::StageNames();
   size_t first = 0, last = names.size() - 1;
   auto index = [&](const std::string& name) {
@@ -46,6 +66,18 @@ int RunPipeline(relume::RunOptions options) {
     }
   }
   spdlog::info("done: bundle in {}", (options.workspace / "bundle").string());
+  return 0;
+}
+
+// `relume config --defaults`, or a shoot's resolved configuration.
+int PrintConfig(bool defaults, const std::string& shoot, const std::string& config_file) {
+  const relume::Json options_of = relume::StageOptions(relume::ExecutableDir());
+  if (!defaults && shoot.empty() && config_file.empty()) {
+    relume::Fail("give --defaults, a shoot folder, or --config FILE");
+  }
+  const relume::Json config = relume::ResolveShootConfig(
+      defaults ? "" : shoot, defaults ? "" : config_file, relume::Json::object(), options_of);
+  std::cout << relume::ShootConfigToml(config, options_of, defaults);
   return 0;
 }
 
@@ -87,15 +119,24 @@ int main(int argc, char** argv) {
   run->add_option("--to", options.to, "Last stage to run");
   run->add_option("--only", options.only, "Run only this stage");
   run->add_flag("--force", options.force, "Rerun stages even when up to date");
-  run->add_option("--resolution", options.resolution, "Atlas texels per side")
-      ->capture_default_str();
+  run->add_option("--config", options.config,
+                  "Shoot configuration (TOML), over SHOOT/relume.toml; see relume config");
+  run->add_option("--resolution", options.resolution,
+                  "Atlas texels per side (separate's resolution; default 1024)");
   run->add_option("--lights", options.lights, "Light JSON for relight (default SHOOT/lights.json)");
-  run->add_option("--method", options.method, "relight method: ibr or fitted")
-      ->capture_default_str();
+  run->add_option("--method", options.method, "relight method: ibr (default) or fitted");
+  run->add_option("--threads", options.threads, "Worker threads per stage (0: all cores)");
+  bool defaults = false;
+  std::string config_shoot, config_file;
+  CLI::App* config = app.add_subcommand(
+      "config", "Print every stage's options with their defaults, or a shoot's resolved ones");
+  config->add_flag("--defaults", defaults, "Every stage's options with defaults, commented");
+  config->add_option("shoot", config_shoot, "Shoot folder (reads SHOOT/relume.toml)");
+  config->add_option("--config", config_file, "Configuration file over SHOOT/relume.toml");
   std::string bundle;
   CLI::App* validate = app.add_subcommand("validate", "Check a bundle's schema, files and checksums");
   validate->add_option("bundle", bundle, "Bundle folder")->required();
-  app.footer("Other commands: relume evaluate|relight|sfm|mesh|separate|fit|bake --help");
+  app.footer("Other commands: relume evaluate|relight|sfm|mesh|separate|fit|bake|export --help");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -107,6 +148,7 @@ int main(int argc, char** argv) {
       options.workspace = workspace;
       return RunPipeline(options);
     }
+    if (config->parsed()) return PrintConfig(defaults, config_shoot, config_file);
     return Validate(bundle);
   } catch (const relume::Error& e) {
     spdlog::error("{}", e.what());

@@ -33,19 +33,13 @@ void RunOptions::Check() const {
 std::vector<std::string> StageArguments(const std::string& stage, const RunOptions& o) {
   const std::string ws = o.workspace.string(), shoot = o.shoot.string();
   std::vector<std::string> args;
-  if (stage == "sfm") {
+  if (stage == "sfm" || stage == "separate" || stage == "fit" || stage == "bake") {
     args = {shoot, "--workspace", ws};
-    if (!o.import_cameras.empty()) args.insert(args.end(), {"--import-cameras", o.import_cameras});
-  } else if (stage == "mesh") {
+  } else {
     args = {"--workspace", ws};
-    if (!o.import_mesh.empty()) args.insert(args.end(), {"--import-mesh", o.import_mesh});
-  } else if (stage == "separate") {
-    args = {shoot, "--workspace", ws, "--resolution", std::to_string(o.resolution)};
-  } else if (stage == "fit" || stage == "bake") {
-    args = {shoot, "--workspace", ws};
-  } else if (stage == "relight") {
-    args = {"--workspace", ws, "--lights", o.lights, "--method", o.method};
   }
+  args.insert(args.end(), {"--config", (o.workspace / "config.toml").string()});
+  if (o.threads > 0) args.insert(args.end(), {"--threads", std::to_string(o.threads)});
   if (o.force) args.push_back("--force");
   return args;
 }

@@ -14,16 +14,20 @@ struct RunOptions {
   std::string import_mesh;
   std::string from, to, only;
   bool force = false;
-  int resolution = 1024;
+  // These override the shoot's configuration (shoot_config.h); unset (0 / empty) leaves it.
+  int resolution = 0;
   std::string lights;  // relight's light file; default: SHOOT/lights.json when present
-  std::string method = "ibr";
+  std::string method;
+  std::string config;  // --config FILE
+  int threads = 0;     // every stage's --threads (0: all cores)
 
   void Check() const;
 };
 
 const std::vector<std::string>& StageNames();
 
-// The argument list of one stage's executable for this run.
+// The argument list of one stage's executable for this run: where it reads and writes, the
+// resolved configuration WS/config.toml (which holds every other setting) and --force.
 std::vector<std::string> StageArguments(const std::string& stage, const RunOptions& options);
 
 // Runs `program` with `args` as a child process (no shell) and returns its exit status.

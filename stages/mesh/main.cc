@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
   bool force = false;
   return relume::StageMain("mesh", argc, argv, [&](CLI::App& app) {
     app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
-    app.add_option("--import-mesh", import_mesh, "Mesh made elsewhere, with UVs (OBJ or PLY)");
+    app.add_option("--import-mesh", import_mesh, "Mesh made elsewhere, with UVs (OBJ or PLY)")
+        ->type_name("PATH");
     app.add_flag("--force", force, "Rerun even when up to date");
   }, [&] {
     if (import_mesh.empty()) {

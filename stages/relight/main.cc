@@ -34,10 +34,13 @@ int main(int argc, char** argv) {
     app.add_option("--out", out_dir, "Output folder");
     app.add_option("--workspace,-w", workspace,
                    "Workspace: reads WS/bundle and writes WS/relight (instead of --bundle/--out)");
-    app.add_option("--lights", lights_file, "Light JSON (README: light files)")->required();
+    app.add_option("--lights", lights_file, "Light JSON (README: light files)")
+        ->required()
+        ->type_name("PATH");
     app.add_option("--views", views_file,
                    "Viewpoints: a cameras JSON (relume's or the datasets' eval format), a COLMAP "
-                   "model or a Metashape XML; default: evenly spaced photo poses");
+                   "model or a Metashape XML; default: evenly spaced photo poses")
+        ->type_name("PATH");
     app.add_option("--photo-views", photo_views, "Number of photo poses when --views is not given")
         ->capture_default_str();
     app.add_flag("--force", force, "Rerun even when up to date");

@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
     app.add_option("shoot", shoot_dir, "Shoot folder (images/, masks/, shoot.json)")->required();
     app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
     app.add_option("--import-cameras", import_cameras,
-                   "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML");
+                   "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML")
+        ->type_name("PATH");
     app.add_option("--colmap", colmap, "The colmap program");
     app.add_option("--matcher", matcher, "COLMAP matching: auto, exhaustive, sequential");
     app.add_flag("--force", force, "Rerun even when up to date");
