@@ -1,6 +1,9 @@
 #include "relume/config.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -147,6 +150,14 @@ bool GivenOnCommandLine(const std::string& name, int argc, char** argv) {
   return false;
 }
 
+// A bare TOML key when it is one, else a quoted one.
+std::string TomlKey(const std::string& key) {
+  const bool bare = !key.empty() && std::all_of(key.begin(), key.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+  });
+  return bare ? key : Json(key).dump();
+}
+
 Json& ActiveConfig() {
   static Json active = Json::object();
   return active;
@@ -234,28 +245,34 @@ std::string ConfigToToml(const Json& config, const std::vector<std::string>& sta
                          const Json& options_of, bool comments) {
   std::ostringstream out;
   bool first = true;
+  // One table: its values (declared options first, in order), then its sub-tables.
+  std::function<void(const std::string&, const Json&, const Json&)> table_text =
+      [&](const std::string& name, const Json& table, const Json& options) {
+        out << (first ? "" : "\n") << "[" << name << "]\n";
+        first = false;
+        std::set<std::string> written;
+        auto write = [&](const std::string& key, const Json& value, const std::string& text) {
+          written.insert(key);
+          if (value.is_null() || value.is_object()) return;  // null: no default
+          if (comments && !text.empty()) out << "# " << text << "\n";
+          // JSON scalars and arrays of them are valid TOML values (strings: basic strings).
+          out << TomlKey(key) << " = " << value.dump() << "\n";
+        };
+        for (const Json& o : options) {
+          const std::string key = o.at("name");
+          if (table.contains(key)) write(key, table.at(key), o.value("description", ""));
+        }
+        for (const auto& [key, value] : table.items()) {
+          if (!written.count(key)) write(key, value, "");
+        }
+        for (const auto& [key, value] : table.items()) {
+          if (value.is_object()) table_text(name + "." + TomlKey(key), value, Json::array());
+        }
+      };
   for (const std::string& stage : stage_order) {
     if (!config.contains(stage)) continue;
-    const Json& table = config.at(stage);
-    out << (first ? "" : "\n") << "[" << stage << "]\n";
-    first = false;
-    std::set<std::string> written;
-    auto write = [&](const std::string& key, const Json& value, const std::string& description) {
-      if (value.is_null()) return;  // no default: leave it to the stage
-      if (comments && !description.empty()) out << "# " << description << "\n";
-      // JSON scalars and arrays of them are valid TOML values (strings: basic strings).
-      out << key << " = " << value.dump() << "\n";
-      written.insert(key);
-    };
-    if (options_of.contains(stage)) {
-      for (const Json& o : options_of.at(stage)) {
-        const std::string name = o.at("name");
-        if (table.contains(name)) write(name, table.at(name), o.value("description", ""));
-      }
-    }
-    for (const auto& [key, value] : table.items()) {
-      if (!written.count(key)) write(key, value, "");
-    }
+    table_text(TomlKey(stage), config.at(stage),
+               options_of.contains(stage) ? options_of.at(stage) : Json::array());
   }
   return out.str();
 }

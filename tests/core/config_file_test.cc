@@ -110,6 +110,11 @@ TEST(ConfigFile, TomlRoundTripAndParseErrors) {
                          {"hold-out", {"x", "y"}},
                          {"no-smith", true}}}};
   const std::string text = ConfigToToml(config, {"separate"}, options_of, true);
+  // Tables that are not a stage's, with sub-tables and keys that need quotes, read back too.
+  const Json workflow = {
+      {"workflow", {{"threads", 2}, {"fit", {{"mem_mb", 5}}}, {"odd key", "x"}}}};
+  WriteTextFileAtomic(dir / "w.toml", ConfigToToml(workflow, {"workflow"}, Json::object(), false));
+  EXPECT_EQ(ReadTomlFile(dir / "w.toml"), workflow) << ReadTextFile(dir / "w.toml");
   EXPECT_NE(text.find("# Atlas texels per side\nresolution = 64\n"), std::string::npos) << text;
   WriteTextFileAtomic(dir / "c.toml", text);
   EXPECT_EQ(ReadTomlFile(dir / "c.toml"), config);
