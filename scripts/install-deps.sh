@@ -11,6 +11,8 @@ PACKAGES=(
   libspdlog-dev libfmt-dev libgtest-dev libeigen3-dev libopenexr-dev libtomlplusplus-dev
   # export_test imports the .glb with Blender, whose glTF importer needs numpy (not a Depends)
   blender python3-numpy
+  # the Snakemake workflow for collections of shoots (workflow/) and its test
+  snakemake
 )
 
 missing=()
