@@ -1,6 +1,7 @@
 // `relume export`: a bundle from the suzanne shoot (--resolution 128) as .glb and OBJ; the GLB
-// container, its JSON and embedded images are checked here, and by the Khronos validator when
-// node and the gltf-validator module are available (else that part is skipped).
+// container, its JSON, tangents and embedded images (the normal texture decoded) are checked
+// here, by the Khronos validator when node and the gltf-validator module are available (else
+// that part is skipped), and by Blender's glTF importer (required: install-deps installs it).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
