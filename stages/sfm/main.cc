@@ -135,8 +135,9 @@ int main(int argc, char** argv) {
             ->required();
         app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
         app.add_option(
-            "--import-cameras", import_cameras,
-            "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML");
+               "--import-cameras", import_cameras,
+               "Cameras made elsewhere: cameras.json, a COLMAP model folder or a Metashape XML")
+            ->type_name("PATH");
         app.add_option("--colmap", colmap, "The colmap program");
         app.add_option("--matcher", matcher, "COLMAP matching: auto, exhaustive, sequential");
         app.add_option("--camera-grouping", camera_grouping,
@@ -160,7 +161,8 @@ int main(int argc, char** argv) {
         app.add_option("--camera-distance", scale_options.camera_distance_m,
                        "Known camera-to-object distance in metres (for --scale camera-distance)");
         app.add_option("--scale-reference", scale_options.reference,
-                       "Cameras in metres to align the model to (for --scale reference)");
+                       "Cameras in metres to align the model to (for --scale reference)")
+            ->type_name("PATH");
         app.add_flag("--force", force, "Rerun even when up to date");
       },
       [&] {
