@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
                    "Width of the prior that keeps a refined normal near the mesh's (tangent "
                    "offset; 0.15 is about 8.5 degrees)")
         ->capture_default_str();
+    app.add_option("--neighbourhood-normal-prior", options.neighbourhood_normal_sigma,
+                   "Second pass: width of the prior towards the neighbours' mean normal")
+        ->capture_default_str();
     app.add_flag("--force", force, "Rerun even when up to date");
   }, [&] {
     const relume::fs::path ws(workspace);
@@ -55,7 +58,9 @@ int main(int argc, char** argv) {
                                  {"smith_g", options.smith_g},
                                  {"normals", normals},
                                  {"refine_normals", options.refine_normals},
-                                 {"normal_prior_sigma", options.normal_prior_sigma}};
+                                 {"normal_prior_sigma", options.normal_prior_sigma},
+                                 {"neighbourhood_normal_sigma",
+                                  options.neighbourhood_normal_sigma}};
     relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
     if (!force && run.UpToDate()) {
       spdlog::info("fit is up to date; skipping (use --force to rerun)");
