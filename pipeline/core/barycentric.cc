@@ -1,5 +1,6 @@
 #include "relume/barycentric.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -34,6 +35,51 @@ glm::vec3 ClosestBarycentric(glm::vec2 p, glm::vec2 a, glm::vec2 b, glm::vec2 c)
     }
   }
   return best_w;
+}
+
+UvCoverage RasterizeUvTriangles(size_t face_count, int resolution,
+                                const std::function<glm::vec2(size_t, int)>& uv_texel) {
+  const size_t n = size_t(resolution) * size_t(resolution);
+  UvCoverage cover;
+  cover.face.assign(n, -1);
+  cover.bary.assign(n, glm::vec3(0.0f));
+  cover.inside.assign(n, 0);
+  std::vector<float> gutter_distance(n, std::numeric_limits<float>::max());
+  for (int pass = 0; pass < 2; ++pass) {
+    const float grow = pass == 0 ? 0.0f : 1.5f;
+    for (size_t f = 0; f < face_count; ++f) {
+      const glm::vec2 a = uv_texel(f, 0), b = uv_texel(f, 1), c = uv_texel(f, 2);
+      const glm::vec2 lo = glm::min(a, glm::min(b, c)) - grow;
+      const glm::vec2 hi = glm::max(a, glm::max(b, c)) + grow;
+      const int x0 = std::max(0, int(std::floor(lo.x))), y0 = std::max(0, int(std::floor(lo.y)));
+      const int x1 = std::min(resolution - 1, int(std::ceil(hi.x)));
+      const int y1 = std::min(resolution - 1, int(std::ceil(hi.y)));
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          const size_t t = size_t(y) * size_t(resolution) + size_t(x);
+          const glm::vec2 p(float(x) + 0.5f, float(y) + 0.5f);
+          if (pass == 0) {
+            glm::vec3 w;
+            if (cover.face[t] < 0 && Barycentric2D(p, a, b, c, &w) && w.x >= -1e-6f &&
+                w.y >= -1e-6f && w.z >= -1e-6f) {
+              cover.face[t] = int64_t(f);
+              cover.bary[t] = w;
+              cover.inside[t] = 1;
+            }
+          } else if (!cover.inside[t]) {
+            const glm::vec3 w = ClosestBarycentric(p, a, b, c);
+            const float d = glm::length(p - (w.x * a + w.y * b + w.z * c));
+            if (d < 1.5f && d < gutter_distance[t]) {
+              gutter_distance[t] = d;
+              cover.face[t] = int64_t(f);
+              cover.bary[t] = w;
+            }
+          }
+        }
+      }
+    }
+  }
+  return cover;
 }
 
 }  // namespace relume

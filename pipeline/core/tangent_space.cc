@@ -95,48 +95,12 @@ Image TangentSpaceNormals(const Image& world, const TexelAtlas& atlas, const Ind
          world.channels, r, r);
   }
   if (tangents.size() != mesh.positions.size()) Fail("tangents: one per vertex expected");
-  const size_t texels = size_t(r) * r;
-  std::vector<int64_t> tri_of(texels, -1);
-  std::vector<glm::vec3> bary(texels);
-  std::vector<float> gutter_distance(texels, std::numeric_limits<float>::max());
-  std::vector<uint8_t> inside(texels, 0);
-  // The same two passes as RasterizeAtlas: texel centres inside a triangle, then the gutter.
-  for (int pass = 0; pass < 2; ++pass) {
-    const float grow = pass == 0 ? 0.0f : 1.5f;
-    for (size_t i = 0; i < mesh.indices.size(); i += 3) {
-      const glm::vec2 a = UvToTexel(mesh.uvs[mesh.indices[i]], r);
-      const glm::vec2 b = UvToTexel(mesh.uvs[mesh.indices[i + 1]], r);
-      const glm::vec2 c = UvToTexel(mesh.uvs[mesh.indices[i + 2]], r);
-      const glm::vec2 lo = glm::min(a, glm::min(b, c)) - grow;
-      const glm::vec2 hi = glm::max(a, glm::max(b, c)) + grow;
-      const int x0 = std::max(0, int(std::floor(lo.x))), y0 = std::max(0, int(std::floor(lo.y)));
-      const int x1 = std::min(r - 1, int(std::ceil(hi.x))),
-                y1 = std::min(r - 1, int(std::ceil(hi.y)));
-      for (int y = y0; y <= y1; ++y) {
-        for (int x = x0; x <= x1; ++x) {
-          const size_t t = size_t(y) * r + x;
-          const glm::vec2 p(x + 0.5f, y + 0.5f);
-          if (pass == 0) {
-            glm::vec3 w;
-            if (tri_of[t] < 0 && Barycentric2D(p, a, b, c, &w) && w.x >= -1e-6f && w.y >= -1e-6f &&
-                w.z >= -1e-6f) {
-              tri_of[t] = int64_t(i);
-              bary[t] = w;
-              inside[t] = 1;
-            }
-          } else if (!inside[t]) {
-            const glm::vec3 w = ClosestBarycentric(p, a, b, c);
-            const float d = glm::length(p - (w.x * a + w.y * b + w.z * c));
-            if (d < 1.5f && d < gutter_distance[t]) {
-              gutter_distance[t] = d;
-              tri_of[t] = int64_t(i);
-              bary[t] = w;
-            }
-          }
-        }
-      }
-    }
-  }
+  // The same coverage as RasterizeAtlas, over the export's indexed triangles.
+  const UvCoverage cover =
+      RasterizeUvTriangles(mesh.indices.size() / 3, r, [&](size_t f, int corner) {
+        return UvToTexel(mesh.uvs[mesh.indices[3 * f + size_t(corner)]], r);
+      });
+  const std::vector<glm::vec3>& bary = cover.bary;
   Image out(r, r, 3);
   for (int y = 0; y < r; ++y) {
     for (int x = 0; x < r; ++x) {
@@ -144,11 +108,11 @@ Image TangentSpaceNormals(const Image& world, const TexelAtlas& atlas, const Ind
       glm::vec3 value(0.0f, 0.0f, 1.0f);
       const glm::vec3 n_world = world.Rgb(x, y);
       const float len = glm::length(n_world);
-      if (atlas.Lookup(x, y) >= 0 && tri_of[t] >= 0 && std::isfinite(len) && len > 1e-6f) {
+      if (atlas.Lookup(x, y) >= 0 && cover.face[t] >= 0 && std::isfinite(len) && len > 1e-6f) {
         glm::vec3 normal(0.0f);
         glm::vec4 tangent(0.0f);
         for (int c = 0; c < 3; ++c) {
-          const uint32_t v = mesh.indices[size_t(tri_of[t]) + c];
+          const uint32_t v = mesh.indices[3 * size_t(cover.face[t]) + size_t(c)];
           normal += bary[t][c] * mesh.normals[v];
           tangent += bary[t][c] * tangents[v];
         }

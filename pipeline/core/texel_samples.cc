@@ -66,49 +66,13 @@ TexelAtlas RasterizeAtlas(const Mesh& mesh, int resolution) {
     Fail("atlas resolution {} is out of range [8, {}]", resolution, kMaxResolution);
   }
   const size_t n = size_t(resolution) * resolution;
-  std::vector<int32_t> face_of(n, -1);
-  std::vector<glm::vec3> bary(n);
-  std::vector<float> gutter_distance(n, std::numeric_limits<float>::max());
-  std::vector<uint8_t> inside(n, 0);
-
-  // Pass 0 assigns texels whose centre lies inside a face; pass 1 fills the one-texel gutter
-  // around each chart with the chart's closest point.
-  for (int pass = 0; pass < 2; ++pass) {
-    const float grow = pass == 0 ? 0.0f : 1.5f;
-    for (size_t f = 0; f < mesh.FaceCount(); ++f) {
-      const glm::vec2 a = UvToTexel(mesh.corner_uvs[3 * f], resolution);
-      const glm::vec2 b = UvToTexel(mesh.corner_uvs[3 * f + 1], resolution);
-      const glm::vec2 c = UvToTexel(mesh.corner_uvs[3 * f + 2], resolution);
-      const glm::vec2 lo = glm::min(a, glm::min(b, c)) - grow;
-      const glm::vec2 hi = glm::max(a, glm::max(b, c)) + grow;
-      const int x0 = std::max(0, int(std::floor(lo.x))), y0 = std::max(0, int(std::floor(lo.y)));
-      const int x1 = std::min(resolution - 1, int(std::ceil(hi.x)));
-      const int y1 = std::min(resolution - 1, int(std::ceil(hi.y)));
-      for (int y = y0; y <= y1; ++y) {
-        for (int x = x0; x <= x1; ++x) {
-          const size_t t = size_t(y) * resolution + x;
-          const glm::vec2 p(x + 0.5f, y + 0.5f);
-          if (pass == 0) {
-            glm::vec3 w;
-            if (face_of[t] < 0 && Barycentric2D(p, a, b, c, &w) && w.x >= -1e-6f &&
-                w.y >= -1e-6f && w.z >= -1e-6f) {
-              face_of[t] = int32_t(f);
-              bary[t] = w;
-              inside[t] = 1;
-            }
-          } else if (!inside[t]) {
-            const glm::vec3 w = ClosestBarycentric(p, a, b, c);
-            const float d = glm::length(p - (w.x * a + w.y * b + w.z * c));
-            if (d < 1.5f && d < gutter_distance[t]) {
-              gutter_distance[t] = d;
-              face_of[t] = int32_t(f);
-              bary[t] = w;
-            }
-          }
-        }
-      }
-    }
-  }
+  const UvCoverage cover =
+      RasterizeUvTriangles(mesh.FaceCount(), resolution, [&](size_t f, int corner) {
+        return UvToTexel(mesh.corner_uvs[3 * f + size_t(corner)], resolution);
+      });
+  const std::vector<int64_t>& face_of = cover.face;
+  const std::vector<glm::vec3>& bary = cover.bary;
+  const std::vector<uint8_t>& inside = cover.inside;
 
   TexelAtlas atlas;
   atlas.resolution = resolution;
