@@ -1,16 +1,15 @@
 #include "stage_graph.h"
 
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 
 #include "relume/error.h"
-
-extern char** environ;
 
 namespace relume {
 
@@ -57,12 +56,25 @@ int RunProgram(const std::filesystem::path& program, const std::vector<std::stri
   std::vector<std::string> copies = args;
   for (std::string& a : copies) argv.push_back(a.data());
   argv.push_back(nullptr);
-  pid_t pid;
-  const int rc = posix_spawn(&pid, program_string.c_str(), nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) Fail("{}: cannot start: {}", program_string, std::strerror(rc));
+  // fork + exec rather than posix_spawn, to set PR_SET_PDEATHSIG in the child: a stage must not
+  // outlive a killed driver, or it would keep the workspace lock and race the rerun.
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) Fail("{}: cannot start: {}", program_string, std::strerror(errno));
+  if (pid == 0) {
+    // Only async-signal-safe calls until exec. The parent may have died before prctl.
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(127);
+    ::execv(program_string.c_str(), argv.data());
+    constexpr char kMessage[] = "relume: cannot execute a stage program\n";
+    [[maybe_unused]] const ssize_t n = ::write(2, kMessage, sizeof(kMessage) - 1);
+    ::_exit(127);
+  }
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) Fail("{}: wait failed: {}", program_string, std::strerror(errno));
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127 && !std::filesystem::exists(program)) {
+    Fail("{}: cannot start: no such program", program_string);
   }
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
