@@ -12,6 +12,7 @@
 #include <system_error>
 
 #include <OpenImageIO/imageio.h>
+#include <spdlog/spdlog.h>
 
 #include "relume/error.h"
 #include "relume/files.h"
@@ -290,7 +291,21 @@ Photo ReadPhoto(const fs::path& path) {
 
 glm::ivec2 ReadImageSize(const fs::path& path) {
   auto input = OpenChecked(path);
-  const glm::ivec2 size(input->spec().width, input->spec().height);
+  const OIIO::ImageSpec& spec = input->spec();
+  const glm::ivec2 size(spec.width, spec.height);
+  // Cameras (relume's, COLMAP's, Metashape's) refer to the stored pixel grid; EXIF that says
+  // otherwise is reported, not obeyed.
+  const int orientation = spec.get_int_attribute("Orientation", 1);
+  if (orientation != 1) {
+    spdlog::warn("image {}: EXIF orientation {} is ignored; cameras refer to the stored {}x{} "
+                 "pixels", path.string(), orientation, size.x, size.y);
+  }
+  const int exif_w = spec.get_int_attribute("Exif:PixelXDimension", 0);
+  const int exif_h = spec.get_int_attribute("Exif:PixelYDimension", 0);
+  if (exif_w > 0 && exif_h > 0 && (exif_w != size.x || exif_h != size.y)) {
+    spdlog::warn("image {}: EXIF says {}x{} but the image is {}x{}; using the pixels",
+                 path.string(), exif_w, exif_h, size.x, size.y);
+  }
   input->close();
   return size;
 }

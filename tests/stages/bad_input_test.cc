@@ -2,9 +2,14 @@
 // earlier results left intact (no half-written stage, no staging folder left behind).
 //
 // Shares pipeline_test's base workspace (built once under a lock) and works on copies.
+#include <sys/mount.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,83 +21,10 @@
 #include "relume/image.h"
 #include "relume/json_io.h"
 #include "relume/mesh.h"
-#include "stage_runner.h"
-#include "test_paths.h"
+#include "stages/bad_input.h"
 
 namespace relume {
 namespace {
-
-namespace fs = std::filesystem;
-
-using testing::BaseWorkspace;
-using testing::Exec;
-using testing::Result;
-using testing::RunArgs;
-using testing::Suzanne;
-
-bool Mentions(const Result& r, const std::string& what) {
-  return r.output.find(what) != std::string::npos;
-}
-
-// Fingerprint of a stage folder: its record (key, outputs' checksums and time).
-std::string StageFingerprint(const fs::path& ws, const std::string& stage) {
-  const fs::path record = ws / stage / "record.json";
-  if (!fs::exists(record)) return "(none)";
-  return Sha256File(record) + Sha256Tree(ws / stage);
-}
-
-void ExpectNoStaging(const fs::path& ws) {
-  if (!fs::exists(ws)) return;
-  for (const auto& entry : fs::directory_iterator(ws)) {
-    const std::string name = entry.path().filename().string();
-    EXPECT_EQ(name.find(".staging-"), std::string::npos) << entry.path();
-    EXPECT_EQ(name.find(".old-"), std::string::npos) << entry.path();
-  }
-}
-
-class BadInputTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (Suzanne().empty()) GTEST_SKIP() << "no suzanne shoot";
-    dir_ = testing::TempDir(std::string("bad-") +
-                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    truth_ = Suzanne() / "truth";
-  }
-  void TearDown() override {
-    if (!dir_.empty() && !HasFailure()) fs::remove_all(dir_);
-  }
-  // A copy of the shoot to break and a copy of the base workspace that is up to date with it.
-  void CopyShootAndWorkspace() {
-    shoot_ = dir_ / "shoot";
-    fs::copy(Suzanne() / "shoot", shoot_, fs::copy_options::recursive);
-    ws_ = dir_ / "ws";
-    fs::copy(BaseWorkspace(), ws_, fs::copy_options::recursive);
-    fs::remove(ws_ / ".lock");
-    for (const char* s : {"sfm", "mesh", "separate", "fit", "bundle"}) {
-      before_[s] = StageFingerprint(ws_, s);
-    }
-  }
-  Result RelumeRun(const std::vector<std::string>& extra, const fs::path& mesh = {}) {
-    return Exec("relume", RunArgs(shoot_, ws_, truth_, extra, mesh), dir_);
-  }
-  // Every stage from `first` on is exactly as before.
-  void ExpectIntactFrom(const std::string& first) {
-    bool check = false;
-    for (const char* s : {"sfm", "mesh", "separate", "fit", "bundle"}) {
-      check |= first == s;
-      if (check) EXPECT_EQ(StageFingerprint(ws_, s), before_[s]) << s << " changed";
-    }
-    EXPECT_TRUE(fs::exists(ws_ / "bundle" / "manifest.json"));
-    ExpectNoStaging(ws_);
-  }
-  void ExpectFailure(const Result& r, const std::string& names) {
-    EXPECT_NE(r.status, 0) << r.output;
-    EXPECT_TRUE(Mentions(r, names)) << "expected the message to name " << names << "\n" << r.output;
-    EXPECT_FALSE(Mentions(r, "unexpected error")) << r.output;
-  }
-  fs::path dir_, truth_, shoot_, ws_;
-  std::map<std::string, std::string> before_;
-};
 
 // Moving the shoot folder keeps every stage up to date (stage.cc: "Inputs enter the key by
 // content only"). Every other test here relies on it to check that nothing was rewritten.
@@ -220,15 +152,179 @@ TEST_F(BadInputTest, ShootJsonMissingOrWrongTyped) {
   ExpectIntactFrom("sfm");
 }
 
-class BadLightsTest : public BadInputTest {
+TEST_F(BadInputTest, OnePixelPhoto) {
+  CopyShootAndWorkspace();
+  WriteImage(shoot_ / "images" / "IMG_0004.jpg", Image(1, 1, 3, 0.5f));
+  const Result r = RelumeRun({"--to", "bake"});
+  ExpectFailure(r, "IMG_0004.jpg");
+  ExpectIntactFrom("sfm");
+}
+
+// A photo resized to the same aspect ratio is fine (its intrinsics are rescaled); one of
+// another aspect ratio cannot be the photo its camera was made for.
+TEST_F(BadInputTest, PhotosOfMixedSizes) {
+  CopyShootAndWorkspace();
+  const fs::path photo = shoot_ / "images" / "IMG_0006.jpg";
+  const Image full = ReadImage(photo);
+  Image half(full.width / 2, full.height / 2, 3);
+  for (int y = 0; y < half.height; ++y) {
+    for (int x = 0; x < half.width; ++x) {
+      for (int c = 0; c < 3; ++c) half.At(x, y, c) = full.At(2 * x, 2 * y, c);
+    }
+  }
+  WriteImage(photo, half);
+  Result r = RelumeRun({"--to", "sfm"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(ReadJsonFile(ws_ / "sfm" / "record.json")["summary"]["registered"], 64);
+  const std::string resized_sfm = StageFingerprint(ws_, "sfm");
+
+  WriteImage(photo, Image(full.width, full.height / 2, 3, 0.25f));
+  r = RelumeRun({"--to", "bake"});
+  ExpectFailure(r, "IMG_0006.jpg");
+  EXPECT_TRUE(Mentions(r, "aspect ratio")) << r.output;
+  EXPECT_EQ(StageFingerprint(ws_, "sfm"), resized_sfm);
+  ExpectIntactFrom("mesh");
+}
+
+// Adds an EXIF block (APP1) to a JPEG without re-encoding it: orientation 6 (rotate 90°) and
+// pixel dimensions 6000x4000, both contradicting the stored 800x600 pixels.
+void InjectContradictoryExif(const fs::path& jpeg) {
+  std::vector<uint8_t> bytes = ReadBinaryFile(jpeg);
+  ASSERT_GE(bytes.size(), 4u);
+  ASSERT_EQ(bytes[0], 0xFF);
+  ASSERT_EQ(bytes[1], 0xD8);
+  std::string tiff = std::string("II*\0", 4);
+  auto u16 = [&](uint16_t v) { tiff.append(reinterpret_cast<const char*>(&v), 2); };
+  auto u32 = [&](uint32_t v) { tiff.append(reinterpret_cast<const char*>(&v), 4); };
+  auto entry = [&](uint16_t tag, uint16_t type, uint32_t value) {
+    u16(tag), u16(type), u32(1), u32(value);  // a SHORT value sits in the low bytes
+  };
+  u32(8);                              // IFD0 right after the header
+  u16(2), entry(0x0112, 3, 6), entry(0x8769, 4, 38), u32(0);  // Orientation, Exif IFD at 38
+  u16(2), entry(0xA002, 4, 6000), entry(0xA003, 4, 4000), u32(0);
+  const std::string payload = std::string("Exif\0\0", 6) + tiff;
+  const uint16_t length = uint16_t(payload.size() + 2);
+  std::vector<uint8_t> app1 = {0xFF, 0xE1, uint8_t(length >> 8), uint8_t(length & 0xFF)};
+  app1.insert(app1.end(), payload.begin(), payload.end());
+  bytes.insert(bytes.begin() + 2, app1.begin(), app1.end());
+  WriteFileAtomic(jpeg, bytes.data(), bytes.size());
+}
+
+// The pixels are what the cameras were made for: EXIF that contradicts them is reported,
+// naming the file, and changes nothing.
+TEST_F(BadInputTest, ExifContradictsTheImage) {
+  CopyShootAndWorkspace();
+  const Json separate_before = ReadJsonFile(ws_ / "separate" / "record.json")["outputs"];
+  InjectContradictoryExif(shoot_ / "images" / "IMG_0007.jpg");
+  const Result r = RelumeRun({"--to", "bake"});
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(Mentions(r, "IMG_0007.jpg: EXIF orientation 6 is ignored")) << r.output;
+  EXPECT_TRUE(Mentions(r, "EXIF says 6000x4000")) << r.output;
+  EXPECT_EQ(ReadJsonFile(ws_ / "separate" / "record.json")["outputs"], separate_before);
+}
+
+// `relume run` without --import-cameras runs COLMAP from PATH.
+class ColmapTest : public BadInputTest {
  protected:
-  Result Relight(const fs::path& lights) {
-    return Exec("relume", {"relight", "--bundle", (BaseWorkspace() / "bundle").string(), "--out",
-                           (dir_ / "out").string(), "--lights", lights.string(), "--method",
-                           "fitted", "--pixel-samples", "1", "--env-samples", "4"},
-                dir_);
+  Result RunWithPath(const std::string& path) {
+    std::string command = "PATH=" + testing::Quote(path) + " " +
+                          testing::Quote((testing::BinDir() / "relume").string()) + " run " +
+                          testing::Quote(shoot_.string()) + " --workspace " +
+                          testing::Quote(ws_.string()) + " --to sfm";
+    return testing::Shell(command, dir_);
   }
 };
+
+TEST_F(ColmapTest, ColmapMissingFromPath) {
+  CopyShootAndWorkspace();
+  const Result r = RunWithPath((dir_ / "empty-bin").string());
+  ExpectFailure(r, "colmap not found in PATH");
+  ExpectIntactFrom("sfm");
+}
+
+TEST_F(ColmapTest, ColmapFailsHalfWay) {
+  CopyShootAndWorkspace();
+  const fs::path bin = dir_ / "fake-bin";
+  fs::create_directories(bin);
+  // Extraction succeeds, matching dies the way an out-of-memory COLMAP does.
+  std::ofstream(bin / "colmap") << "#!/bin/sh\n"
+                                   "case \"$1\" in\n"
+                                   "  help) echo 'COLMAP 3.8'; exit 0 ;;\n"
+                                   "  *) [ \"$2\" = -h ] && exit 0 ;;\n"
+                                   "esac\n"
+                                   "case \"$1\" in\n"
+                                   "  feature_extractor) echo 'Processed file [1/64]'; exit 0 ;;\n"
+                                   "  *) echo 'fake colmap: std::bad_alloc' >&2; exit 3 ;;\n"
+                                   "esac\n";
+  fs::permissions(bin / "colmap", fs::perms::owner_all);
+  const Result r = RunWithPath(bin.string() + ":/usr/bin:/bin");
+  ExpectFailure(r, (bin / "colmap").string());
+  EXPECT_TRUE(Mentions(r, "COLMAP matching failed (exit code 3)")) << r.output;
+  EXPECT_TRUE(Mentions(r, "std::bad_alloc")) << r.output;  // the log's tail is shown
+  ExpectIntactFrom("sfm");
+}
+
+// The workspace on a tmpfs just big enough for the earlier results: the rerun of separate
+// runs out of space while writing.
+TEST_F(BadInputTest, FullDisk) {
+  CopyShootAndWorkspace();
+  const fs::path mnt = dir_ / "small-disk";
+  fs::create_directories(mnt);
+  uintmax_t used = 0;
+  for (const auto& e : fs::recursive_directory_iterator(ws_)) {
+    if (e.is_regular_file()) used += (e.file_size() + 4095) / 4096 * 4096 + 4096;
+  }
+  const std::string options = "size=" + std::to_string(used + (256 << 10));
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, options.c_str()) != 0) {
+    GTEST_SKIP() << "cannot mount a small tmpfs here (" << std::strerror(errno)
+                 << "); needs root or CAP_SYS_ADMIN";
+  }
+  struct Unmount {
+    fs::path at;
+    ~Unmount() { ::umount2(at.c_str(), MNT_DETACH); }
+  } unmount{mnt};
+  fs::copy(ws_, mnt / "ws", fs::copy_options::recursive);
+  ws_ = mnt / "ws";
+  for (const char* s : {"sfm", "mesh", "separate", "fit", "bundle"}) {
+    before_[s] = StageFingerprint(ws_, s);
+  }
+  const Result r = RelumeRun({"--from", "separate", "--to", "bake", "--force"});
+  ExpectFailure(r, ws_.string());
+  EXPECT_TRUE(Mentions(r, "No space left on device")) << r.output;
+  ExpectIntactFrom("sfm");
+}
+
+// A workspace that cannot be written: refused before anything is touched. As root, chmod does
+// not stop writes, so the workspace is bind-mounted read-only instead.
+TEST_F(BadInputTest, ReadOnlyWorkspace) {
+  CopyShootAndWorkspace();
+  struct Restore {
+    fs::path ws;
+    bool mounted = false;
+    ~Restore() {
+      if (mounted) ::umount2(ws.c_str(), MNT_DETACH);
+      std::error_code ec;
+      fs::permissions(ws, fs::perms::owner_all, fs::perm_options::add, ec);
+    }
+  } restore{ws_};
+  if (::geteuid() == 0) {
+    if (::mount(ws_.c_str(), ws_.c_str(), nullptr, MS_BIND, nullptr) != 0) {
+      GTEST_SKIP() << "running as root and cannot bind-mount (" << std::strerror(errno)
+                   << "), so the workspace cannot be made read-only";
+    }
+    restore.mounted = true;
+    if (::mount(nullptr, ws_.c_str(), nullptr, MS_REMOUNT | MS_BIND | MS_RDONLY, nullptr) != 0) {
+      GTEST_SKIP() << "cannot remount read-only: " << std::strerror(errno);
+    }
+  } else {
+    fs::permissions(ws_, fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write,
+                    fs::perm_options::remove);
+  }
+  const Result r = RelumeRun({"--to", "bake", "--force"});
+  ExpectFailure(r, (ws_ / ".lock").string());
+  EXPECT_TRUE(Mentions(r, "read-only")) << r.output;
+  ExpectIntactFrom("sfm");
+}
 
 TEST_F(BadLightsTest, EnvironmentWithNaN) {
   Image env(64, 32, 3, 0.5f);
