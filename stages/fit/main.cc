@@ -54,8 +54,9 @@ int main(int argc, char** argv) {
     relume::WriteImage(maps_dir / "normal.exr", maps.normal, true);
     relume::WriteImage(maps_dir / "fit_error.exr", maps.fit_error, true);
     relume::WriteImage(maps_dir / "confidence.exr", maps.confidence, true);
+    // No timing here: the summary enters the bundle's manifest, which must be bit-identical
+    // for the same inputs (the record's "seconds" has the time).
     run.Commit({{"texels", summary.texels}, {"fitted", summary.fitted},
-                {"mean_rms_error", summary.mean_rms_error},
-                {"texels_per_second", summary.texels / std::max(summary.seconds, 1e-9)}});
+                {"mean_rms_error", summary.mean_rms_error}});
   });
 }

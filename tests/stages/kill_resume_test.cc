@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "relume/bundle.h"
+#include "relume/files.h"
 #include "relume/json_io.h"
 #include "stage_runner.h"
 #include "test_paths.h"
@@ -111,6 +112,7 @@ TEST(KillResume, EveryRerunAfterSigkillGivesTheCleanBundle) {
   ASSERT_EQ(first.status, 0) << first.output;
   const std::string clean_files =
       ReadJsonFile(clean / "bundle" / "manifest.json").at("files").dump();
+  const std::string clean_manifest = Sha256File(clean / "bundle" / "manifest.json");
 
   const unsigned seed = unsigned(EnvInt("RELUME_KILL_SEED", 20261212));
   const int kills = EnvInt("RELUME_KILL_COUNT", 10);
@@ -146,6 +148,7 @@ TEST(KillResume, EveryRerunAfterSigkillGivesTheCleanBundle) {
     EXPECT_TRUE(ValidateBundle(ws / "bundle").empty()) << "round " << round;
     EXPECT_EQ(ReadJsonFile(ws / "bundle" / "manifest.json").at("files").dump(), clean_files)
         << "round " << round << " (seed " << seed << "): the bundle differs from a clean run's";
+    EXPECT_EQ(Sha256File(ws / "bundle" / "manifest.json"), clean_manifest) << "round " << round;
     ExpectNoLeftovers(ws);
     if (HasFailure()) return;  // keep dir for inspection
   }
