@@ -5,6 +5,7 @@
 #include "relume/colmap_model.h"
 #include "relume/colmap_sfm.h"
 #include "relume/error.h"
+#include "relume/files.h"
 #include "relume/separation.h"
 #include "relume/shoot.h"
 #include "relume/stage.h"
@@ -43,7 +44,21 @@ int main(int argc, char** argv) {
       options.work_dir = run.Output() / "colmap";
       options.colmap = colmap;
       options.matcher = matcher;
-      const relume::ColmapSfmResult result = relume::RunColmapSfm(options);
+      relume::ColmapSfmResult result;
+      try {
+        result = relume::RunColmapSfm(options);
+      } catch (const relume::Error& e) {
+        // The staging folder, and the log in it, is removed on failure: keep the log.
+        const relume::fs::path log = options.work_dir / "colmap.log";
+        const relume::fs::path kept = relume::fs::path(workspace) / "sfm-colmap-failed.log";
+        std::error_code ec;
+        if (relume::fs::exists(log, ec)) {
+          relume::WriteTextFileAtomic(kept, relume::ReadTextFile(log));
+          throw relume::Error(std::string(e.what()) + "\n(COLMAP's whole log: " + kept.string() +
+                              ")");
+        }
+        throw;
+      }
       relume::WriteColmapTextModel(run.Output() / "sparse", result.model);
       cameras = relume::MatchCamerasToShoot(shoot, result.model.cameras);
       summary["source"] = "colmap";

@@ -261,6 +261,11 @@ TEST_F(ColmapTest, ColmapFailsHalfWay) {
   ExpectFailure(r, (bin / "colmap").string());
   EXPECT_TRUE(Mentions(r, "COLMAP matching failed (exit code 3)")) << r.output;
   EXPECT_TRUE(Mentions(r, "std::bad_alloc")) << r.output;  // the log's tail is shown
+  // and the whole log survives the staging folder.
+  const fs::path kept = ws_ / "sfm-colmap-failed.log";
+  EXPECT_TRUE(Mentions(r, kept.string())) << r.output;
+  ASSERT_TRUE(fs::exists(kept));
+  EXPECT_NE(ReadTextFile(kept).find("std::bad_alloc"), std::string::npos);
   ExpectIntactFrom("sfm");
 }
 
