@@ -105,13 +105,15 @@ std::vector<std::string> ValidateBundle(const fs::path& dir) {
     return {e.what()};
   }
   const std::string where = (dir / kManifest).string();
-  if (!manifest.is_object() || manifest.value("format", "") != kFormat) {
+  // Type checks before every read: a hostile manifest must not get past as a json exception.
+  if (!manifest.is_object() || !manifest.contains("format") || !manifest["format"].is_string() ||
+      manifest["format"].get<std::string>() != kFormat) {
     return {where + ": not a relume bundle manifest (format must be \"relume-bundle\")"};
   }
   if (!manifest.contains("schema_version") || !manifest["schema_version"].is_number_integer()) {
     return {where + ": schema_version is missing"};
   }
-  const int version = manifest["schema_version"].get<int>();
+  const int64_t version = manifest["schema_version"].get<int64_t>();  // int would wrap
   if (version != kBundleSchemaVersion) {
     return {fmt::format("{}: schema version {} is not supported (this relume reads {})", where,
                         version, kBundleSchemaVersion)};

@@ -104,11 +104,20 @@ void CheckRotation(const glm::dmat3& R, const std::string& where) {
   if (error > 1e-3 || glm::determinant(R) < 0) Fail("{}: R is not a rotation matrix", where);
 }
 
+// An image side as an int: converting an out-of-range double (1e300) to int is undefined.
+int RequireSide(const Json& json, const char* key, const std::string& where) {
+  const double side = RequireNumber(json, key, where);
+  if (!(side >= 1 && side <= 1e6) || side != std::floor(side)) {
+    Fail("{}: \"{}\" must be a whole number of pixels in [1, 1000000], not {}", where, key, side);
+  }
+  return int(side);
+}
+
 Intrinsics IntrinsicsFromK(const Json& json, const std::string& where) {
   Intrinsics intr;
   const glm::dmat3 K = RequireMat3(json, "K", where);
-  intr.width = int(RequireNumber(json, "width", where));
-  intr.height = int(RequireNumber(json, "height", where));
+  intr.width = RequireSide(json, "width", where);
+  intr.height = RequireSide(json, "height", where);
   intr.fx = K[0][0];
   intr.fy = K[1][1];
   intr.cx = K[2][0];
@@ -140,8 +149,8 @@ CameraSet ReadCamerasJson(const std::filesystem::path& path) {
       Camera camera = PoseFromJson(list[i], where);
       camera.image_name = RequireString(list[i], "image_name", where);
       Intrinsics& intr = camera.intrinsics;
-      intr.width = int(RequireNumber(list[i], "width", where));
-      intr.height = int(RequireNumber(list[i], "height", where));
+      intr.width = RequireSide(list[i], "width", where);
+      intr.height = RequireSide(list[i], "height", where);
       intr.fx = RequireNumber(list[i], "fx", where);
       intr.fy = RequireNumber(list[i], "fy", where);
       intr.cx = RequireNumber(list[i], "cx", where);

@@ -43,8 +43,14 @@ Light ParseLight(const std::string& name, const Json& json, const std::filesyste
     }
     light.size = {size[0].get<double>(), size[1].get<double>()};
     light.radiance = RequireNumber(json, "radiance", where);
-    if (glm::length(light.normal) < 1e-9 || glm::length(light.u_axis) < 1e-9 ||
-        light.size.x <= 0 || light.size.y <= 0 || light.radiance < 0) {
+    // u_axis along the normal would leave no tangent frame (NaN after normalising); 1e400
+    // parses as an infinite size.
+    const double normal_length = glm::length(light.normal);
+    if (normal_length < 1e-9 || glm::length(light.u_axis) < 1e-9 ||
+        glm::length(glm::cross(light.normal / normal_length, light.u_axis)) <
+            1e-6 * glm::length(light.u_axis) ||
+        !(light.size.x > 0 && light.size.x < 1e6) || !(light.size.y > 0 && light.size.y < 1e6) ||
+        light.radiance < 0) {
       Fail("{}: degenerate area light", where);
     }
     light.normal = glm::normalize(light.normal);

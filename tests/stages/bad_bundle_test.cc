@@ -96,6 +96,17 @@ TEST_F(BadBundleTest, UnsupportedSchemaVersion) {
   ExpectRefused("schema version 2 is not supported");
 }
 
+// Found by bundle_manifest_fuzz: a non-string "format" escaped as a json exception (abort).
+TEST_F(BadBundleTest, WrongTypedManifestFields) {
+  manifest_["format"] = 1;
+  SaveManifest();
+  ExpectRefused("manifest.json: not a relume bundle manifest");
+  manifest_["format"] = "relume-bundle";
+  manifest_["schema_version"] = 4294967297;  // 2^32 + 1 wraps to 1 as an int
+  SaveManifest();
+  ExpectRefused("schema version 4294967297 is not supported");
+}
+
 // A truncated map whose manifest was rewritten to match passes validation; the map reader
 // must still refuse it by name.
 TEST_F(BadBundleTest, TruncatedMapBehindConsistentManifest) {

@@ -223,6 +223,20 @@ TEST_F(BadInputTest, ExifContradictsTheImage) {
   EXPECT_EQ(ReadJsonFile(ws_ / "separate" / "record.json")["outputs"], separate_before);
 }
 
+// A width of 1e300 was converted to int unchecked (undefined behaviour, found by fuzzing).
+TEST_F(BadInputTest, ImportedCamerasWithAbsurdSize) {
+  CopyShootAndWorkspace();
+  Json cameras = ReadJsonFile(truth_ / "cameras.json");
+  cameras["width"] = 1e300;
+  WriteJsonFileAtomic(dir_ / "absurd_cameras.json", cameras);
+  const Result r = Exec("relume", {"sfm", shoot_.string(), "--workspace", ws_.string(),
+                                   "--import-cameras", (dir_ / "absurd_cameras.json").string()},
+                        dir_);
+  ExpectFailure(r, "absurd_cameras.json");
+  EXPECT_TRUE(Mentions(r, "\"width\" must be a whole number of pixels")) << r.output;
+  ExpectIntactFrom("sfm");
+}
+
 // `relume run` without --import-cameras runs COLMAP from PATH.
 class ColmapTest : public BadInputTest {
  protected:
@@ -374,6 +388,16 @@ TEST_F(BadLightsTest, RelightStageFailureLeavesWorkspaceIntact) {
   ExpectFailure(r, "laser");
   EXPECT_FALSE(fs::exists(ws_ / "relight"));
   ExpectIntactFrom("sfm");
+}
+
+// A u_axis along the normal leaves no tangent frame: it used to become NaN silently.
+TEST_F(BadLightsTest, AreaLightWithoutTangentFrame) {
+  WriteJsonFileAtomic(dir_ / "lights.json",
+                      {{"box", {{"type", "area"}, {"center", {0, 0, 1}}, {"normal", {0, 0, -1}},
+                                {"u_axis", {0, 0, 2}}, {"size_m", {0.3, 0.3}}, {"radiance", 1.0}}}});
+  const Result r = Relight(dir_ / "lights.json");
+  ExpectFailure(r, "lights.json");
+  EXPECT_TRUE(Mentions(r, "degenerate area light")) << r.output;
 }
 
 }  // namespace
