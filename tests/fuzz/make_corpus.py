@@ -114,3 +114,13 @@ hostile = dict(manifest, files=[entry, dict(entry, path="../secret.txt", role="c
                                 dict(entry, path="link.obj", role="texel_atlas"),
                                 dict(entry, path="maps//x", bytes=-1)])
 seed("bundle_manifest", "hostile.json", json.dumps(hostile))
+
+# Regressions: inputs that once escaped as a non-relume exception or undefined behaviour.
+seed("bundle_manifest", "regression_format_not_string.json", '{"format": 1}')
+seed("bundle_manifest", "regression_huge_schema_version.json",
+     '{"format": "relume-bundle", "schema_version": 4294967297, "files": []}')
+seed("cameras_json", "regression_huge_width.json", json.dumps(
+    {"format": "relume-cameras", "cameras": [dict(cam, width=1e300)]}))
+seed("light_json", "regression_area_u_along_normal.json", json.dumps(
+    {"lights": [{"name": "box", "type": "area", "center": [0, 0, 1], "normal": [0, 0, -1],
+                 "u_axis": [0, 0, 2], "size_m": [0.3, 0.3], "radiance": 1.0}]}))
