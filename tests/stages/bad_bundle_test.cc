@@ -39,11 +39,12 @@ class BadBundleTest : public BadInputTest {
   void ExpectRefused(const std::string& names) {
     const Result v = Exec("relume", {"validate", bundle_.string()}, dir_);
     ExpectFailure(v, names);
-    const Result r = Exec("relume", {"relight", "--bundle", bundle_.string(), "--out",
-                                     (dir_ / "out").string(), "--lights",
-                                     (testing::SourceDir() / "data-samples" / "lights.json").string(),
-                                     "--pixel-samples", "1", "--env-samples", "4"},
-                          dir_);
+    const Result r =
+        Exec("relume",
+             {"relight", "--bundle", bundle_.string(), "--out", (dir_ / "out").string(), "--lights",
+              (testing::SourceDir() / "data-samples" / "lights.json").string(), "--pixel-samples",
+              "1", "--env-samples", "4"},
+             dir_);
     ExpectFailure(r, names);
     EXPECT_FALSE(fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out")) << r.output;
   }
@@ -116,11 +117,12 @@ TEST_F(BadBundleTest, TruncatedMapBehindConsistentManifest) {
   Entry("maps/ggx_alpha.exr")["sha256"] = Sha256File(map);
   SaveManifest();
   ASSERT_EQ(Exec("relume", {"validate", bundle_.string()}, dir_).status, 0);
-  const Result r = Exec("relume", {"relight", "--bundle", bundle_.string(), "--out",
-                                   (dir_ / "out").string(), "--lights",
-                                   (testing::SourceDir() / "data-samples" / "lights.json").string(),
-                                   "--pixel-samples", "1", "--env-samples", "4"},
-                        dir_);
+  const Result r =
+      Exec("relume",
+           {"relight", "--bundle", bundle_.string(), "--out", (dir_ / "out").string(), "--lights",
+            (testing::SourceDir() / "data-samples" / "lights.json").string(), "--pixel-samples",
+            "1", "--env-samples", "4"},
+           dir_);
   ExpectFailure(r, "ggx_alpha.exr");
   EXPECT_FALSE(fs::exists(dir_ / "out") && !fs::is_empty(dir_ / "out"));
 }

@@ -105,9 +105,10 @@ class BadInputTest : public ::testing::Test {
 class BadLightsTest : public BadInputTest {
  protected:
   Result Relight(const fs::path& lights) {
-    return Exec("relume", {"relight", "--bundle", (BaseWorkspace() / "bundle").string(), "--out",
-                           (dir_ / "out").string(), "--lights", lights.string(), "--method",
-                           "fitted", "--pixel-samples", "1", "--env-samples", "4"},
+    return Exec("relume",
+                {"relight", "--bundle", (BaseWorkspace() / "bundle").string(), "--out",
+                 (dir_ / "out").string(), "--lights", lights.string(), "--method", "fitted",
+                 "--pixel-samples", "1", "--env-samples", "4"},
                 dir_);
   }
 };

@@ -9,8 +9,8 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -199,7 +199,7 @@ void InjectContradictoryExif(const fs::path& jpeg) {
   auto entry = [&](uint16_t tag, uint16_t type, uint32_t value) {
     u16(tag), u16(type), u32(1), u32(value);  // a SHORT value sits in the low bytes
   };
-  u32(8);                              // IFD0 right after the header
+  u32(8);                                                     // IFD0 right after the header
   u16(2), entry(0x0112, 3, 6), entry(0x8769, 4, 38), u32(0);  // Orientation, Exif IFD at 38
   u16(2), entry(0xA002, 4, 6000), entry(0xA003, 4, 4000), u32(0);
   const std::string payload = std::string("Exif\0\0", 6) + tiff;
@@ -229,8 +229,9 @@ TEST_F(BadInputTest, ImportedCamerasWithAbsurdSize) {
   Json cameras = ReadJsonFile(truth_ / "cameras.json");
   cameras["width"] = 1e300;
   WriteJsonFileAtomic(dir_ / "absurd_cameras.json", cameras);
-  const Result r = Exec("relume", {"sfm", shoot_.string(), "--workspace", ws_.string(),
-                                   "--import-cameras", (dir_ / "absurd_cameras.json").string()},
+  const Result r = Exec("relume",
+                        {"sfm", shoot_.string(), "--workspace", ws_.string(), "--import-cameras",
+                         (dir_ / "absurd_cameras.json").string()},
                         dir_);
   ExpectFailure(r, "absurd_cameras.json");
   EXPECT_TRUE(Mentions(r, "\"width\" must be a whole number of pixels")) << r.output;
@@ -349,9 +350,9 @@ TEST_F(BadLightsTest, EnvironmentWithNaN) {
   Image env(64, 32, 3, 0.5f);
   env.At(10, 5, 1) = std::numeric_limits<float>::quiet_NaN();
   WriteImage(dir_ / "nan_env.exr", env, /*full_float=*/true);
-  WriteJsonFileAtomic(dir_ / "lights.json",
-                      {{"lights", {{{"name", "sky"}, {"type", "environment"},
-                                    {"file", "nan_env.exr"}}}}});
+  WriteJsonFileAtomic(
+      dir_ / "lights.json",
+      {{"lights", {{{"name", "sky"}, {"type", "environment"}, {"file", "nan_env.exr"}}}}});
   const Result r = Relight(dir_ / "lights.json");
   ExpectFailure(r, "nan_env.exr");
   EXPECT_TRUE(Mentions(r, "NaN")) << r.output;
@@ -365,16 +366,16 @@ TEST_F(BadLightsTest, MissingEnvironmentFile) {
 }
 
 TEST_F(BadLightsTest, UnknownLightType) {
-  WriteJsonFileAtomic(dir_ / "lights.json",
-                      {{"lights", {{{"name", "laser"}, {"type", "laser"}}}}});
+  WriteJsonFileAtomic(dir_ / "lights.json", {{"lights", {{{"name", "laser"}, {"type", "laser"}}}}});
   const Result r = Relight(dir_ / "lights.json");
   ExpectFailure(r, "lights.json");
   EXPECT_TRUE(Mentions(r, "laser")) << r.output;
 }
 
 TEST_F(BadLightsTest, WrongTypedLightField) {
-  WriteJsonFileAtomic(dir_ / "lights.json",
-                      {{"key", {{"type", "point"}, {"position", {0, 0, 1}}, {"intensity", "lots"}}}});
+  WriteJsonFileAtomic(
+      dir_ / "lights.json",
+      {{"key", {{"type", "point"}, {"position", {0, 0, 1}}, {"intensity", "lots"}}}});
   const Result r = Relight(dir_ / "lights.json");
   ExpectFailure(r, "lights.json");
   EXPECT_TRUE(Mentions(r, "intensity")) << r.output;
@@ -382,8 +383,7 @@ TEST_F(BadLightsTest, WrongTypedLightField) {
 
 TEST_F(BadLightsTest, RelightStageFailureLeavesWorkspaceIntact) {
   CopyShootAndWorkspace();
-  WriteJsonFileAtomic(dir_ / "lights.json",
-                      {{"lights", {{{"name", "laser"}, {"type", "laser"}}}}});
+  WriteJsonFileAtomic(dir_ / "lights.json", {{"lights", {{{"name", "laser"}, {"type", "laser"}}}}});
   const Result r = RelumeRun({"--only", "relight", "--lights", (dir_ / "lights.json").string()});
   ExpectFailure(r, "laser");
   EXPECT_FALSE(fs::exists(ws_ / "relight"));
@@ -392,9 +392,13 @@ TEST_F(BadLightsTest, RelightStageFailureLeavesWorkspaceIntact) {
 
 // A u_axis along the normal leaves no tangent frame: it used to become NaN silently.
 TEST_F(BadLightsTest, AreaLightWithoutTangentFrame) {
-  WriteJsonFileAtomic(dir_ / "lights.json",
-                      {{"box", {{"type", "area"}, {"center", {0, 0, 1}}, {"normal", {0, 0, -1}},
-                                {"u_axis", {0, 0, 2}}, {"size_m", {0.3, 0.3}}, {"radiance", 1.0}}}});
+  WriteJsonFileAtomic(dir_ / "lights.json", {{"box",
+                                              {{"type", "area"},
+                                               {"center", {0, 0, 1}},
+                                               {"normal", {0, 0, -1}},
+                                               {"u_axis", {0, 0, 2}},
+                                               {"size_m", {0.3, 0.3}},
+                                               {"radiance", 1.0}}}});
   const Result r = Relight(dir_ / "lights.json");
   ExpectFailure(r, "lights.json");
   EXPECT_TRUE(Mentions(r, "degenerate area light")) << r.output;

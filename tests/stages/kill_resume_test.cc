@@ -143,8 +143,7 @@ TEST(KillResume, EveryRerunAfterSigkillGivesTheCleanBundle) {
                 whole_group ? "process group" : "driver only");
 
     const testing::Result rerun = testing::Exec("relume", args(ws, false), dir);
-    ASSERT_EQ(rerun.status, 0) << "round " << round << " (seed " << seed << ")\n"
-                               << rerun.output;
+    ASSERT_EQ(rerun.status, 0) << "round " << round << " (seed " << seed << ")\n" << rerun.output;
     EXPECT_TRUE(ValidateBundle(ws / "bundle").empty()) << "round " << round;
     EXPECT_EQ(ReadJsonFile(ws / "bundle" / "manifest.json").at("files").dump(), clean_files)
         << "round " << round << " (seed " << seed << "): the bundle differs from a clean run's";
