@@ -60,6 +60,7 @@ class ByteReader {
     if (count > bytes_.size() || need > bytes_.size() - offset_) {
       Fail("{}: truncated (needs {} more bytes at offset {})", file_, need, offset_);
     }
+    if (need == 0) return;  // `out` may be an empty vector's null data(): memcpy(null) is UB
     std::memcpy(out, bytes_.data() + offset_, need);
     offset_ += need;
   }

@@ -190,7 +190,12 @@ TEST(MeshDatasetTest, TruthMeshLoadsQuickly) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_GT(mesh.FaceCount(), 10000u);
   EXPECT_TRUE(mesh.HasUVs());
-  EXPECT_LT(seconds, 0.5);  // ~0.02 s in Release; generous for Debug / sanitiser builds
+#if defined(__SANITIZE_ADDRESS__)
+  const double limit = 5.0;  // the asan preset (-O1, ASan + UBSan) parses ~20x slower
+#else
+  const double limit = 0.5;  // ~0.02 s in Release; generous for Debug builds
+#endif
+  EXPECT_LT(seconds, limit);
 }
 
 }  // namespace
