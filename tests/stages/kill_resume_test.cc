@@ -14,9 +14,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -98,10 +100,27 @@ TEST(KillResume, EveryRerunAfterSigkillGivesTheCleanBundle) {
   if (suzanne.empty()) GTEST_SKIP() << "no suzanne shoot";
   ASSERT_EQ(::prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
   const fs::path dir = testing::TempDir("kill-resume");
+  // Every 4th photo (and its mask) keeps each run short enough for ten kills under the
+  // sanitizer build too; the truth cameras of the other photos are simply unused.
+  const fs::path shoot = dir / "shoot";
+  fs::create_directories(shoot / "images");
+  fs::copy_file(suzanne / "shoot" / "shoot.json", shoot / "shoot.json");
+  const bool masks = fs::exists(suzanne / "shoot" / "masks");
+  if (masks) fs::create_directories(shoot / "masks");
+  std::vector<fs::path> photos;
+  for (const auto& e : fs::directory_iterator(suzanne / "shoot" / "images")) {
+    photos.push_back(e.path());
+  }
+  std::sort(photos.begin(), photos.end());
+  for (size_t i = 0; i < photos.size(); i += 4) {
+    fs::copy_file(photos[i], shoot / "images" / photos[i].filename());
+    const fs::path mask = suzanne / "shoot" / "masks" / (photos[i].stem().string() + ".png");
+    if (masks && fs::exists(mask)) fs::copy_file(mask, shoot / "masks" / mask.filename());
+  }
   auto args = [&](const fs::path& ws, bool force) {
     std::vector<std::string> extra = {"--to", "bake"};
     if (force) extra.push_back("--force");
-    return testing::RunArgs(suzanne / "shoot", ws, suzanne / "truth", extra, {}, "64");
+    return testing::RunArgs(shoot, ws, suzanne / "truth", extra, {}, "64");
   };
 
   // The clean run, timed, so the kills fall anywhere inside a run.
@@ -117,6 +136,7 @@ TEST(KillResume, EveryRerunAfterSigkillGivesTheCleanBundle) {
   const unsigned seed = unsigned(EnvInt("RELUME_KILL_SEED", 20261212));
   const int kills = EnvInt("RELUME_KILL_COUNT", 10);
   std::printf("kill_resume: seed %u, %d kills, clean run %.1f s\n", seed, kills, clean_seconds);
+  std::fflush(stdout);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> fraction(0.02, 0.95);
   int killed = 0;
@@ -141,6 +161,7 @@ TEST(KillResume, EveryRerunAfterSigkillGivesTheCleanBundle) {
     std::printf("kill_resume: round %d: %s after %.2f s (%s)\n", round,
                 finished ? "finished before the kill" : "killed", delay.count(),
                 whole_group ? "process group" : "driver only");
+    std::fflush(stdout);
 
     const testing::Result rerun = testing::Exec("relume", args(ws, false), dir);
     ASSERT_EQ(rerun.status, 0) << "round " << round << " (seed " << seed << ")\n" << rerun.output;
