@@ -12,3 +12,12 @@ if command -v npm >/dev/null 2>&1 && [ ! -d "$ROOT/build/node_modules/gltf-valid
 fi
 cd "$ROOT/build"
 ctest --output-on-failure -j2
+
+# Then the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (the asan preset,
+# build-asan/; README "Reliability"). RELUME_ASAN=0 skips it.
+if [[ "${RELUME_ASAN:-1}" != 0 ]]; then
+  cd "$ROOT"
+  cmake --preset asan >/dev/null
+  cmake --build build-asan -j "$(nproc)"
+  ctest --preset asan -j2
+fi
