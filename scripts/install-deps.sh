@@ -9,6 +9,7 @@ PACKAGES=(
   libceres-dev libembree-dev libopenimageio-dev openimageio-tools libopenmesh-dev
   libglm-dev libopencv-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libeigen3-dev libopenexr-dev
+  clang libclang-rt-14-dev  # libFuzzer for scripts/fuzz.sh
 )
 
 missing=()
