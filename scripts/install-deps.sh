@@ -15,6 +15,7 @@ PACKAGES=(
   blender python3-numpy
   # the Snakemake workflow for collections of shoots (workflow/) and its test
   snakemake
+  clang libclang-rt-14-dev  # libFuzzer for scripts/fuzz.sh
 )
 
 missing=()

@@ -9,6 +9,7 @@
 #include "relume/colmap_sfm.h"
 #include "relume/error.h"
 #include "relume/exif.h"
+#include "relume/files.h"
 #include "relume/metric_scale.h"
 #include "relume/separation.h"
 #include "relume/shoot.h"
@@ -204,7 +205,21 @@ int main(int argc, char** argv) {
           options.matcher = matcher;
           options.camera_grouping = camera_grouping;
           options.keyframe_every = keyframe_every;
-          const relume::ColmapSfmResult result = relume::RunColmapSfm(options);
+          relume::ColmapSfmResult result;
+          try {
+            result = relume::RunColmapSfm(options);
+          } catch (const relume::Error& e) {
+            // The staging folder, and the log in it, is removed on failure: keep the log.
+            const relume::fs::path log = options.work_dir / "colmap.log";
+            const relume::fs::path kept = relume::fs::path(workspace) / "sfm-colmap-failed.log";
+            std::error_code ec;
+            if (relume::fs::exists(log, ec)) {
+              relume::WriteTextFileAtomic(kept, relume::ReadTextFile(log));
+              throw relume::Error(std::string(e.what()) +
+                                  "\n(COLMAP's whole log: " + kept.string() + ")");
+            }
+            throw;
+          }
           const relume::MetricScale scale = ChooseScale(scale_options, result.model, shoot);
           if (scale.method != "none") {
             spdlog::info(
