@@ -1,11 +1,12 @@
-// Runs COLMAP as a child process (posix_spawn, no shell, so paths need no quoting), streaming
+// Runs COLMAP as a child process (fork + exec, no shell, so paths need no quoting), streaming
 // its output into work_dir/colmap.log. Option names differ between COLMAP versions (3.13 moved
 // SiftExtraction.use_gpu to FeatureExtraction.use_gpu, ...), so each option is looked up in the
 // command's own `-h` listing, falling back on the version that `colmap help` prints.
 #include "relume/colmap_sfm.h"
 
 #include <fcntl.h>
-#include <spawn.h>
+#include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -143,12 +144,6 @@ class OutputSink {
 int RunChild(const fs::path& exe, const std::vector<std::string>& args, OutputSink* sink) {
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0) Fail("pipe: {}", std::strerror(errno));
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 1);  // dup2 clears O_CLOEXEC
-  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], 2);
-
   std::vector<std::string> argv_storage{exe.string()};
   argv_storage.insert(argv_storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
@@ -156,14 +151,30 @@ int RunChild(const fs::path& exe, const std::vector<std::string>& args, OutputSi
   for (auto& a : argv_storage) argv.push_back(a.data());
   argv.push_back(nullptr);
 
-  pid_t pid = 0;
-  const int spawn_error = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(pipe_fds[1]);
-  if (spawn_error != 0) {
+  // fork + exec rather than posix_spawn, to set PR_SET_PDEATHSIG in the child: COLMAP must not
+  // outlive a killed sfm stage and go on writing into a staging folder that is gone.
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int error = errno;
     ::close(pipe_fds[0]);
-    Fail("cannot start {}: {}", exe.string(), std::strerror(spawn_error));
+    ::close(pipe_fds[1]);
+    Fail("cannot start {}: {}", exe.string(), std::strerror(error));
   }
+  if (pid == 0) {
+    // Only async-signal-safe calls until exec. The parent may have died before prctl.
+    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(127);
+    const int null_fd = ::open("/dev/null", O_RDONLY);
+    if (null_fd < 0 || ::dup2(null_fd, 0) < 0 || ::dup2(pipe_fds[1], 1) < 0 ||
+        ::dup2(pipe_fds[1], 2) < 0) {
+      ::_exit(127);
+    }
+    ::execv(argv[0], argv.data());
+    constexpr char kMessage[] = "relume: cannot execute the program\n";
+    [[maybe_unused]] const ssize_t n = ::write(2, kMessage, sizeof(kMessage) - 1);
+    ::_exit(127);
+  }
+  ::close(pipe_fds[1]);
   char buffer[1 << 16];
   for (;;) {
     const ssize_t n = ::read(pipe_fds[0], buffer, sizeof(buffer));
