@@ -1,0 +1,176 @@
+#include "relume/mvs_fusion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include "relume/error.h"
+#include "relume/files.h"
+
+namespace relume {
+namespace {
+
+struct Sample {
+  uint64_t key;
+  glm::vec3 p, n;
+};
+
+// Projects a world point into a view: continuous pixel position and camera depth.
+bool ProjectInto(const MvsView& v, const glm::dvec3& X, glm::dvec2* px, double* z) {
+  const glm::dvec3 c = v.R * X + v.t;
+  if (c.z <= 0) return false;
+  *px = {v.fx * c.x / c.z + v.cx, v.fy * c.y / c.z + v.cy};
+  *z = c.z;
+  return px->x >= 0 && px->y >= 0 && px->x < v.width && px->y < v.height;
+}
+
+glm::dvec3 ToWorld(const MvsView& v, const glm::dvec3& cam) {
+  return glm::transpose(v.R) * (cam - v.t);
+}
+
+}  // namespace
+
+FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
+                           const std::vector<DepthNormalMap>& maps, const FusionOptions& o) {
+  FusionResult result;
+  double voxel = o.voxel_size;
+  if (voxel <= 0) {
+    std::vector<double> footprints;
+    for (size_t r = 0; r < views.size(); ++r) {
+      std::vector<float> d;
+      for (float z : maps[r].depth) {
+        if (z > 0) d.push_back(z);
+      }
+      if (d.empty()) continue;
+      std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+      footprints.push_back(d[d.size() / 2] / views[r].fx);
+    }
+    if (footprints.empty()) Fail("multi-view stereo: every depth map is empty");
+    std::nth_element(footprints.begin(), footprints.begin() + footprints.size() / 2,
+                     footprints.end());
+    voxel = footprints[footprints.size() / 2];
+  }
+  result.voxel_size = voxel;
+  const double cos_normal = std::cos(o.max_normal_deg * M_PI / 180);
+
+  std::vector<std::vector<Sample>> per_view(views.size());
+  tbb::parallel_for(size_t(0), views.size(), [&](size_t r) {
+    const MvsView& ref = views[r];
+    const DepthNormalMap& map = maps[r];
+    const glm::dmat3 Rt = glm::transpose(ref.R);
+    for (int y = 0; y < ref.height; ++y) {
+      for (int x = 0; x < ref.width; ++x) {
+        const float z = map.Depth(x, y);
+        if (z <= 0) continue;
+        const glm::dvec3 X = ToWorld(ref, ref.Unproject(x + 0.5, y + 0.5, z));
+        const glm::dvec3 n = Rt * glm::dvec3(map.normal[size_t(y) * ref.width + x]);
+        int agree = 0;
+        glm::dvec3 sum = X;
+        for (int j : ref.neighbours) {
+          const MvsView& s = views[size_t(j)];
+          glm::dvec2 px;
+          double zs;
+          if (!ProjectInto(s, X, &px, &zs)) continue;
+          const int sx = int(px.x), sy = int(px.y);
+          const float ds = maps[size_t(j)].Depth(sx, sy);
+          if (ds <= 0) continue;
+          const glm::dvec3 Xs = ToWorld(s, s.Unproject(sx + 0.5, sy + 0.5, ds));
+          glm::dvec2 back;
+          double zb;
+          if (!ProjectInto(ref, Xs, &back, &zb)) continue;
+          const double reproj = glm::length(back - glm::dvec2(x + 0.5, y + 0.5));
+          if (reproj > o.max_reprojection_px || std::abs(zb - z) > o.max_relative_depth * z) {
+            continue;
+          }
+          const glm::dvec3 ns =
+              glm::transpose(s.R) * glm::dvec3(maps[size_t(j)].normal[size_t(sy) * s.width + sx]);
+          if (glm::dot(ns, n) < cos_normal) continue;
+          ++agree;
+          sum += Xs;
+        }
+        if (agree < o.min_consistent) continue;
+        const glm::dvec3 P = sum / double(agree + 1);
+        const auto q = glm::floor(P / voxel);
+        const uint64_t key = (uint64_t(int64_t(q.x) + (1 << 20)) & 0x1FFFFF) |
+                             ((uint64_t(int64_t(q.y) + (1 << 20)) & 0x1FFFFF) << 21) |
+                             ((uint64_t(int64_t(q.z) + (1 << 20)) & 0x1FFFFF) << 42);
+        per_view[r].push_back({key, glm::vec3(P), glm::vec3(n)});
+      }
+    }
+  });
+  std::vector<Sample> all;
+  for (auto& v : per_view) {
+    all.insert(all.end(), v.begin(), v.end());
+    std::vector<Sample>().swap(v);
+  }
+  result.consistent_samples = all.size();
+  tbb::parallel_sort(all.begin(), all.end(),
+                     [](const Sample& a, const Sample& b) { return a.key < b.key; });
+  OrientedPoints fused;
+  for (size_t i = 0; i < all.size();) {
+    size_t j = i;
+    glm::dvec3 p(0.0), n(0.0);
+    while (j < all.size() && all[j].key == all[i].key) {
+      p += glm::dvec3(all[j].p);
+      n += glm::dvec3(all[j].n);
+      ++j;
+    }
+    if (glm::length(n) > 1e-9) {
+      fused.positions.push_back(glm::vec3(p / double(j - i)));
+      fused.normals.push_back(glm::vec3(glm::normalize(n)));
+      fused.support.push_back(int(j - i));
+    }
+    i = j;
+  }
+  // Mask carving: a point that any view sees outside the object's silhouette is not on it.
+  std::vector<uint8_t> keep(fused.size(), 1);
+  if (o.carve_with_masks) {
+    tbb::parallel_for(size_t(0), fused.size(), [&](size_t i) {
+      for (const MvsView& v : views) {
+        if (v.mask.empty()) continue;
+        glm::dvec2 px;
+        double z;
+        if (!ProjectInto(v, glm::dvec3(fused.positions[i]), &px, &z)) continue;
+        if (!v.InMask(int(px.x), int(px.y))) {
+          keep[i] = 0;
+          return;
+        }
+      }
+    });
+  }
+  for (size_t i = 0; i < fused.size(); ++i) {
+    if (!keep[i]) {
+      ++result.carved;
+      continue;
+    }
+    result.points.positions.push_back(fused.positions[i]);
+    result.points.normals.push_back(fused.normals[i]);
+    result.points.support.push_back(fused.support[i]);
+  }
+  return result;
+}
+
+void WritePointsPly(const std::filesystem::path& path, const OrientedPoints& points) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) Fail("{}: cannot write", tmp.string());
+    out << "ply\nformat binary_little_endian 1.0\nelement vertex " << points.size()
+        << "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\n"
+           "property float ny\nproperty float nz\nproperty uchar red\nproperty uchar green\n"
+           "property uchar blue\nend_header\n";
+    const uint8_t grey[3] = {128, 128, 128};
+    for (size_t i = 0; i < points.size(); ++i) {
+      out.write(reinterpret_cast<const char*>(&points.positions[i]), 12);
+      out.write(reinterpret_cast<const char*>(&points.normals[i]), 12);
+      out.write(reinterpret_cast<const char*>(grey), 3);
+    }
+    if (!out) Fail("{}: write failed", tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace relume
