@@ -1,0 +1,48 @@
+// Distances between two surfaces: area-uniform samples on one, exact point-to-triangle
+// distance to the other through a uniform grid of its triangles; the symmetric (Chamfer)
+// summary that the geometry evaluation reports.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "relume/mesh.h"
+
+namespace relume {
+
+// `count` points spread uniformly by area over the mesh (deterministic for a seed).
+std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t seed = 1);
+
+class TriangleGrid {
+ public:
+  explicit TriangleGrid(const Mesh& mesh);
+  // Distance from p to the nearest point of the surface.
+  float Distance(const glm::vec3& p) const;
+
+ private:
+  const Mesh& mesh_;
+  glm::vec3 origin_{0.0f};
+  float cell_ = 1;
+  glm::ivec3 dims_{1};
+  std::vector<uint32_t> start_;  // CSR: triangles of cell c are ids_[start_[c]..start_[c+1])
+  std::vector<uint32_t> ids_;
+};
+
+struct DistanceStats {
+  double mean = 0, median = 0, p95 = 0, max = 0;
+  size_t samples = 0;
+};
+
+DistanceStats Summarise(std::vector<float> distances);
+
+struct ChamferResult {
+  DistanceStats a_to_b, b_to_a;
+  double chamfer = 0;  // mean of the two means
+};
+
+ChamferResult MeasureChamfer(const Mesh& a, const Mesh& b, size_t samples_per_mesh,
+                             uint64_t seed = 1);
+
+}  // namespace relume

@@ -1,0 +1,95 @@
+#include "relume/mesh_poisson.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "relume/error.h"
+#include "relume/files.h"
+
+extern char** environ;
+
+namespace relume {
+namespace {
+
+fs::path Which(const std::string& name) {
+  if (name.find('/') != std::string::npos) return name;
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const fs::path candidate = fs::path(dir) / name;
+    if (access(candidate.c_str(), X_OK) == 0) return candidate;
+  }
+  Fail("cannot find the '{}' program in PATH (COLMAP's poisson_mesher builds the surface; "
+       "install colmap)", name);
+}
+
+std::string LogTail(const fs::path& log) {
+  std::string text;
+  try {
+    text = ReadTextFile(log);
+  } catch (const std::exception&) {
+    return "";
+  }
+  if (text.size() > 1500) text = "..." + text.substr(text.size() - 1500);
+  return text;
+}
+
+}  // namespace
+
+Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
+                        const fs::path& log_path, const PoissonOptions& o) {
+  const fs::path exe = Which(o.colmap);
+  std::vector<std::string> args = {exe.string(),
+                                   "poisson_mesher",
+                                   "--input_path",
+                                   points_ply.string(),
+                                   "--output_path",
+                                   mesh_ply.string(),
+                                   "--PoissonMeshing.depth",
+                                   std::to_string(o.depth),
+                                   "--PoissonMeshing.trim",
+                                   fmt::format("{}", o.trim),
+                                   "--PoissonMeshing.point_weight",
+                                   fmt::format("{}", o.point_weight),
+                                   "--PoissonMeshing.num_threads",
+                                   std::to_string(o.num_threads)};
+  std::string command;
+  for (const std::string& a : args) command += (command.empty() ? "" : " ") + a;
+  spdlog::info("running {}", command);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  pid_t pid;
+  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) Fail("{}: cannot start: {}", exe.string(), std::strerror(rc));
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) Fail("{}: wait failed: {}", exe.string(), std::strerror(errno));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !fs::exists(mesh_ply)) {
+    Fail("surface reconstruction failed: `{}` exited with status {}; {} ends with:\n{}", command,
+         WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), log_path.string(),
+         LogTail(log_path));
+  }
+  return ReadMesh(mesh_ply);
+}
+
+}  // namespace relume
