@@ -37,7 +37,7 @@ std::vector<std::string> StageArguments(const std::string& stage, const RunOptio
     args = {shoot, "--workspace", ws};
     if (!o.import_cameras.empty()) args.insert(args.end(), {"--import-cameras", o.import_cameras});
   } else if (stage == "mesh") {
-    args = {"--workspace", ws};
+    args = {shoot, "--workspace", ws};  // the photos and masks, for a mesh built from them
     if (!o.import_mesh.empty()) args.insert(args.end(), {"--import-mesh", o.import_mesh});
   } else if (stage == "separate") {
     args = {shoot, "--workspace", ws, "--resolution", std::to_string(o.resolution)};

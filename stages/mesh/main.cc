@@ -1,37 +1,231 @@
-// relume_mesh: the object's surface with a UV atlas. Imports a mesh made elsewhere (OBJ or
-// PLY, keeping its UVs). Writes WS/mesh/mesh.obj.
+// relume_mesh: the object's surface with a UV atlas. Either imports a mesh made elsewhere
+// (OBJ or PLY, keeping its UVs) or builds it from the photos and the sfm stage's cameras:
+// PatchMatch depth and normal maps per photo, geometric-consistency fusion (carved by the
+// masks when the shoot has them), screened Poisson, trimming, the largest component, small
+// holes closed, quadric decimation and relume's own UV atlas.
+// Writes WS/mesh/mesh.obj (read by the later stages) and WS/mesh/mesh.ply.
 #include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
 
+#include <chrono>
+
+#include "relume/camera.h"
+#include "relume/colmap_model.h"
 #include "relume/error.h"
 #include "relume/mesh.h"
+#include "relume/mesh_cleanup.h"
+#include "relume/mesh_ply.h"
+#include "relume/mesh_poisson.h"
+#include "relume/mvs_fusion.h"
+#include "relume/mvs_patchmatch.h"
+#include "relume/mvs_views.h"
+#include "relume/shoot.h"
 #include "relume/stage.h"
+#include "relume/uv_atlas.h"
+
+namespace {
+
+struct Options {
+  std::string shoot, workspace, import_mesh;
+  bool force = false;
+  relume::MvsViewOptions views;
+  relume::PatchMatchOptions patchmatch;
+  relume::FusionOptions fusion;
+  relume::PoissonOptions poisson;
+  double trim_distance_voxels = 4;
+  size_t max_hole_edges = 200;
+  size_t target_faces = 100000;
+  relume::UvAtlasOptions atlas;
+};
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+void FinishAndWrite(relume::StageRun& run, relume::Mesh mesh, relume::Json summary) {
+  relume::fs::create_directories(run.Output());
+  relume::WriteMeshObj(run.Output() / "mesh.obj", mesh);
+  relume::WriteMeshPly(run.Output() / "mesh.ply", mesh);
+  summary["faces"] = mesh.FaceCount();
+  summary["vertices"] = mesh.positions.size();
+  run.Commit(summary);
+}
+
+void ImportMesh(const Options& o) {
+  relume::StageRun run(o.workspace, "mesh", {{"import_mesh", true}}, {o.import_mesh});
+  if (!o.force && run.UpToDate()) {
+    spdlog::info("mesh is up to date; skipping (use --force to rerun)");
+    return;
+  }
+  spdlog::info("[1/1] importing {}", o.import_mesh);
+  relume::Mesh mesh = relume::ReadMesh(o.import_mesh);
+  mesh.Check(o.import_mesh);
+  if (!mesh.HasUVs()) {
+    relume::Fail("{}: the mesh has no UV coordinates; import a mesh with UVs, or leave out "
+                 "--import-mesh to build the surface (and its atlas) from the photos",
+                 o.import_mesh);
+  }
+  FinishAndWrite(run, std::move(mesh), relume::Json::object());
+}
+
+void MeshFromPhotos(const Options& o) {
+  if (o.shoot.empty()) {
+    relume::Fail("building the surface from the photos needs the shoot folder: relume_mesh "
+                 "SHOOT --workspace WS (or pass --import-mesh FILE)");
+  }
+  const relume::Shoot shoot = relume::LoadShoot(o.shoot);
+  const relume::fs::path sfm = relume::fs::path(o.workspace) / "sfm";
+  if (!relume::fs::exists(sfm / "cameras.json")) {
+    relume::Fail("{}: missing; run the sfm stage first", (sfm / "cameras.json").string());
+  }
+  const relume::Json parameters = {
+      {"import_mesh", false},
+      {"max_image_size", o.views.max_image_size},
+      {"max_views", o.views.max_views},
+      {"neighbours", o.views.num_neighbours},
+      {"window_radius", o.patchmatch.window_radius},
+      {"window_step", o.patchmatch.window_step},
+      {"iterations", o.patchmatch.iterations},
+      {"max_cost", o.patchmatch.max_cost},
+      {"min_consistent", o.fusion.min_consistent},
+      {"voxel_size", o.fusion.voxel_size},
+      {"poisson_depth", o.poisson.depth},
+      {"poisson_trim", o.poisson.trim},
+      {"trim_distance_voxels", o.trim_distance_voxels},
+      {"max_hole_edges", o.max_hole_edges},
+      {"faces", o.target_faces},
+      {"atlas_cone_deg", o.atlas.max_cone_deg}};
+  std::vector<relume::fs::path> inputs = {shoot.images_dir, sfm};
+  if (!shoot.masks_dir.empty()) inputs.push_back(shoot.masks_dir);
+  relume::StageRun run(o.workspace, "mesh", parameters, inputs);
+  if (!o.force && run.UpToDate()) {
+    spdlog::info("mesh is up to date; skipping (use --force to rerun)");
+    return;
+  }
+  relume::fs::create_directories(run.Output());
+  relume::Json summary, timing;
+  auto t = std::chrono::steady_clock::now();
+
+  spdlog::info("[1/6] loading photos ({}, masks {})", shoot.images_dir.string(),
+               shoot.masks_dir.empty() ? "none" : shoot.masks_dir.string());
+  const relume::CameraSet cameras = relume::ReadCamerasJson(sfm / "cameras.json");
+  std::vector<relume::SparsePoint> points;
+  if (relume::fs::exists(sfm / "sparse")) points = relume::ReadColmapModel(sfm / "sparse").points;
+  const std::vector<relume::MvsView> views =
+      relume::LoadMvsViews(shoot, cameras, points, o.views);
+  spdlog::info("{} views at {}x{}, {} sparse points", views.size(), views[0].width,
+               views[0].height, points.size());
+  timing["load"] = Seconds(t);
+
+  spdlog::info("[2/6] PatchMatch depth and normal maps");
+  t = std::chrono::steady_clock::now();
+  std::vector<relume::DepthNormalMap> maps(views.size());
+  relume::Progress progress("depth maps", views.size());
+  // Views one after another, pixels in parallel inside each: memory stays one view's worth.
+  for (size_t i = 0; i < views.size(); ++i) {
+    relume::PatchMatchOptions po = o.patchmatch;
+    maps[i] = relume::PatchMatchView(views, i, po);
+    progress.Advance();
+  }
+  progress.Done();
+  timing["patchmatch"] = Seconds(t);
+
+  spdlog::info("[3/6] fusing depth maps");
+  t = std::chrono::steady_clock::now();
+  const relume::FusionResult fused = relume::FuseDepthMaps(views, maps, o.fusion);
+  std::vector<relume::DepthNormalMap>().swap(maps);
+  spdlog::info("{} consistent depth samples -> {} points (voxel {:.2f} mm, {} carved by the "
+               "masks)", fused.consistent_samples, fused.points.size(), fused.voxel_size * 1e3,
+               fused.carved);
+  if (fused.points.size() < 100) {
+    relume::Fail("multi-view stereo found only {} consistent points; the photos may not "
+                 "overlap, or the cameras may be wrong", fused.points.size());
+  }
+  relume::WritePointsPly(run.Output() / "fused.ply", fused.points);
+  summary["fused_points"] = fused.points.size();
+  summary["voxel_size_m"] = fused.voxel_size;
+  timing["fusion"] = Seconds(t);
+
+  spdlog::info("[4/6] screened Poisson surface (octree depth {})", o.poisson.depth);
+  t = std::chrono::steady_clock::now();
+  const relume::fs::path poisson_ply = run.Output() / "poisson.ply";
+  relume::Mesh mesh = relume::PoissonReconstruct(run.Output() / "fused.ply", poisson_ply,
+                                                 run.Output() / "poisson.log", o.poisson);
+  relume::fs::remove(poisson_ply);
+  summary["poisson_faces"] = mesh.FaceCount();
+  timing["poisson"] = Seconds(t);
+
+  spdlog::info("[5/6] trimming, largest component, holes, decimation to {} faces",
+               o.target_faces);
+  t = std::chrono::steady_clock::now();
+  size_t trimmed = 0, dropped = 0, holes_left = 0;
+  mesh = relume::TrimFarFromPoints(mesh, fused.points.positions,
+                                   o.trim_distance_voxels * fused.voxel_size, &trimmed);
+  mesh = relume::KeepLargestComponent(mesh, &dropped);
+  const size_t filled = relume::FillSmallHoles(&mesh, o.max_hole_edges, &holes_left);
+  if (mesh.FaceCount() > o.target_faces) mesh = relume::DecimateMesh(mesh, o.target_faces);
+  summary["trimmed_faces"] = trimmed;
+  summary["other_component_faces"] = dropped;
+  summary["holes_filled"] = filled;
+  summary["holes_left"] = holes_left;
+  summary["boundary_edges"] = relume::CountBoundaryEdges(mesh);
+  spdlog::info("{} faces trimmed, {} in other components, {} holes filled ({} larger left), "
+               "{} faces, {} boundary edges", trimmed, dropped, filled, holes_left,
+               mesh.FaceCount(), summary["boundary_edges"].get<size_t>());
+  timing["cleanup"] = Seconds(t);
+
+  spdlog::info("[6/6] UV atlas");
+  t = std::chrono::steady_clock::now();
+  const relume::UvAtlasReport atlas = relume::BuildUvAtlas(&mesh, o.atlas);
+  mesh.ComputeNormals();
+  mesh.Check("the reconstructed mesh");
+  spdlog::info("{} charts, {:.0f}% of the atlas used", atlas.charts, 100 * atlas.utilisation);
+  summary["charts"] = atlas.charts;
+  summary["atlas_utilisation"] = atlas.utilisation;
+  summary["views"] = views.size();
+  timing["atlas"] = Seconds(t);
+  summary["seconds_by_step"] = timing;
+  FinishAndWrite(run, std::move(mesh), summary);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  std::string workspace, import_mesh;
-  bool force = false;
+  Options o;
   return relume::StageMain("mesh", argc, argv, [&](CLI::App& app) {
-    app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
-    app.add_option("--import-mesh", import_mesh, "Mesh made elsewhere, with UVs (OBJ or PLY)");
-    app.add_flag("--force", force, "Rerun even when up to date");
+    app.add_option("shoot", o.shoot, "Shoot folder (images/, masks/); needed without --import-mesh");
+    app.add_option("--workspace,-w", o.workspace, "Workspace folder")->required();
+    app.add_option("--import-mesh", o.import_mesh, "Mesh made elsewhere, with UVs (OBJ or PLY)");
+    app.add_flag("--force", o.force, "Rerun even when up to date");
+    app.add_option("--max-image-size", o.views.max_image_size,
+                   "Longest side of the images multi-view stereo works on (0: full size)")
+        ->capture_default_str();
+    app.add_option("--max-views", o.views.max_views,
+                   "Use at most this many photos, evenly spread (0: all)")->capture_default_str();
+    app.add_option("--neighbours", o.views.num_neighbours, "Views each photo is matched against")
+        ->capture_default_str();
+    app.add_option("--iterations", o.patchmatch.iterations, "PatchMatch sweeps")
+        ->capture_default_str();
+    app.add_option("--window-radius", o.patchmatch.window_radius, "Matching window half size")
+        ->capture_default_str();
+    app.add_option("--max-cost", o.patchmatch.max_cost, "Drop depths whose 1-NCC exceeds this")
+        ->capture_default_str();
+    app.add_option("--min-consistent", o.fusion.min_consistent,
+                   "Neighbour views that must agree with a depth")->capture_default_str();
+    app.add_option("--voxel-size", o.fusion.voxel_size, "Fusion voxel in metres (0: pixel size)")
+        ->capture_default_str();
+    app.add_option("--poisson-depth", o.poisson.depth, "Poisson octree depth")
+        ->capture_default_str();
+    app.add_option("--poisson-trim", o.poisson.trim, "Poisson density trim")
+        ->capture_default_str();
+    app.add_option("--colmap", o.poisson.colmap, "The colmap program")->capture_default_str();
+    app.add_option("--faces", o.target_faces, "Decimate to this many faces")
+        ->capture_default_str();
   }, [&] {
-    if (import_mesh.empty()) {
-      relume::Fail("building the surface from the photos (CPU multi-view stereo) is not "
-                   "available yet; pass --import-mesh FILE with a mesh that has UVs");
+    if (!o.import_mesh.empty()) {
+      ImportMesh(o);
+    } else {
+      MeshFromPhotos(o);
     }
-    relume::StageRun run(workspace, "mesh", {{"import_mesh", true}}, {import_mesh});
-    if (!force && run.UpToDate()) {
-      spdlog::info("mesh is up to date; skipping (use --force to rerun)");
-      return;
-    }
-    spdlog::info("[1/1] importing {}", import_mesh);
-    relume::Mesh mesh = relume::ReadMesh(import_mesh);
-    mesh.Check(import_mesh);
-    if (!mesh.HasUVs()) {
-      relume::Fail("{}: the mesh has no UV coordinates; relume's own atlas builder is not "
-                   "available yet, so import a mesh with UVs", import_mesh);
-    }
-    relume::fs::create_directories(run.Output());
-    relume::WriteMeshObj(run.Output() / "mesh.obj", mesh);
-    run.Commit({{"faces", mesh.FaceCount()}, {"vertices", mesh.positions.size()}});
   });
 }
