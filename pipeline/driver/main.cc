@@ -61,8 +61,8 @@ int Validate(const std::string& bundle) {
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   // Tools that are stage executables of their own: forward the arguments untouched.
-  const std::vector<std::string> tools = {"evaluate", "relight", "sfm", "mesh", "separate",
-                                          "fit", "bake", "export"};
+  const std::vector<std::string> tools = {"evaluate", "evaluate-geometry", "relight", "sfm",
+                                          "mesh", "separate", "fit", "bake", "export"};
   if (argc >= 2 && std::find(tools.begin(), tools.end(), argv[1]) != tools.end()) {
     try {
       std::vector<std::string> args(argv + 2, argv + argc);
@@ -95,7 +95,8 @@ int main(int argc, char** argv) {
   std::string bundle;
   CLI::App* validate = app.add_subcommand("validate", "Check a bundle's schema, files and checksums");
   validate->add_option("bundle", bundle, "Bundle folder")->required();
-  app.footer("Other commands: relume evaluate|relight|sfm|mesh|separate|fit|bake --help");
+  app.footer(
+      "Other commands: relume evaluate|evaluate-geometry|relight|sfm|mesh|separate|fit|bake --help");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
