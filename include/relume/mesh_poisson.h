@@ -11,10 +11,14 @@ namespace relume {
 
 struct PoissonOptions {
   std::string colmap = "colmap";  // a name searched in PATH, or a path
-  int depth = 10;                 // octree depth: cell = bounding box / 2^depth
-  double trim = 7;                // drop faces whose sample density is below this level
-  double point_weight = 1;        // screening weight
-  int num_threads = -1;
+  int depth = 9;                  // octree depth: cell = bounding box / 2^depth
+  // Drop faces whose sample density (an octree level, at most `depth`) is below this; < 0:
+  // depth - 3, COLMAP's default ratio (trim 10 at depth 13).
+  double trim = -1;
+  double point_weight = 1;  // screening weight
+  // One thread by default: PoissonRecon's OpenMP threads spin while waiting, which on a
+  // shared two-core machine costs more than a second thread gains.
+  int num_threads = 1;
 };
 
 // Reconstructs `points_ply` (x y z nx ny nz) into a mesh; the log goes to `log_path`. Throws

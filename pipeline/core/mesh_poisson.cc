@@ -59,7 +59,7 @@ Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
                                    "--PoissonMeshing.depth",
                                    std::to_string(o.depth),
                                    "--PoissonMeshing.trim",
-                                   fmt::format("{}", o.trim),
+                                   fmt::format("{}", o.trim < 0 ? o.depth - 3.0 : o.trim),
                                    "--PoissonMeshing.point_weight",
                                    fmt::format("{}", o.point_weight),
                                    "--PoissonMeshing.num_threads",
@@ -76,8 +76,17 @@ Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
   posix_spawn_file_actions_addopen(&actions, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  // The child's environment, with OpenMP threads that sleep rather than spin when idle.
+  std::vector<std::string> env_strings;
+  for (char** e = environ; *e; ++e) {
+    if (std::strncmp(*e, "OMP_WAIT_POLICY=", 16) != 0) env_strings.push_back(*e);
+  }
+  env_strings.push_back("OMP_WAIT_POLICY=PASSIVE");
+  std::vector<char*> envp;
+  for (std::string& e : env_strings) envp.push_back(e.data());
+  envp.push_back(nullptr);
   pid_t pid;
-  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   if (rc != 0) Fail("{}: cannot start: {}", exe.string(), std::strerror(rc));
   int status = 0;
