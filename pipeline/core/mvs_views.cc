@@ -201,10 +201,10 @@ std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
       v.depth_max = 1.25 * depths[depths.size() - 1 - depths.size() / 100];
     } else {
       // No sparse points (imported cameras): the object lies around the focus, within a
-      // radius of half the typical camera distance.
+      // radius of 0.7 times the typical camera distance (close-ups come nearer than that).
       const double z = (v.R * focus + v.t).z;
-      v.depth_min = std::max(0.05 * z, z - 0.5 * median_distance);
-      v.depth_max = z + 0.5 * median_distance;
+      v.depth_min = std::max(0.05 * z, z - 0.7 * median_distance);
+      v.depth_max = z + 0.7 * median_distance;
     }
     if (!(v.depth_max > v.depth_min && v.depth_min > 0)) {
       Fail("multi-view stereo: photo {} does not look at the object (depth range {}..{})",

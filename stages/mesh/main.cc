@@ -32,7 +32,7 @@ struct Options {
   relume::PatchMatchOptions patchmatch;
   relume::FusionOptions fusion;
   relume::PoissonOptions poisson;
-  double trim_distance_voxels = 4;
+  double trim_distance_voxels = 5;
   size_t max_hole_edges = 200;
   size_t target_faces = 100000;
   relume::UvAtlasOptions atlas;
@@ -216,7 +216,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--poisson-depth", o.poisson.depth, "Poisson octree depth")
         ->capture_default_str();
-    app.add_option("--poisson-trim", o.poisson.trim, "Poisson density trim")
+    app.add_option("--poisson-trim", o.poisson.trim,
+                   "Poisson density trim (an octree level; < 0: depth - 3)")->capture_default_str();
+    app.add_option("--poisson-threads", o.poisson.num_threads, "Threads for Poisson")
         ->capture_default_str();
     app.add_option("--colmap", o.poisson.colmap, "The colmap program")->capture_default_str();
     app.add_option("--faces", o.target_faces, "Decimate to this many faces")

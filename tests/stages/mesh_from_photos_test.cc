@@ -1,0 +1,84 @@
+// The mesh stage without --import-mesh, on the sample shoot at a small working size: a
+// closed mesh with a valid atlas near the truth surface, which the separate stage accepts, and
+// evaluate-geometry's numbers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "relume/json_io.h"
+#include "relume/mesh.h"
+#include "relume/mesh_cleanup.h"
+#include "relume/mesh_distance.h"
+#include "stage_runner.h"
+#include "test_paths.h"
+
+namespace relume {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
+  const fs::path suzanne = testing::Suzanne();
+  ASSERT_FALSE(suzanne.empty());
+  const fs::path dir = testing::TempDir("mesh_from_photos"), ws = dir / "ws";
+  const std::string shoot = (suzanne / "shoot").string();
+  testing::Result r = testing::Exec(
+      "relume_sfm", {shoot, "--workspace", ws.string(), "--import-cameras",
+                     (suzanne / "truth" / "cameras.json").string()}, dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "16",
+                                    "--max-image-size", "256", "--poisson-depth", "8",
+                                    "--faces", "4000"}, dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("[2/6] PatchMatch"), std::string::npos) << r.output;
+
+  const Mesh mesh = ReadMesh(ws / "mesh" / "mesh.obj");
+  ASSERT_TRUE(mesh.HasUVs());
+  EXPECT_LE(mesh.FaceCount(), 4000u);
+  EXPECT_GE(mesh.FaceCount(), 3500u);
+  for (const glm::vec2& uv : mesh.corner_uvs) {
+    ASSERT_TRUE(uv.x >= 0 && uv.x <= 1 && uv.y >= 0 && uv.y <= 1);
+  }
+  const Mesh ply = ReadMesh(ws / "mesh" / "mesh.ply");
+  EXPECT_EQ(ply.FaceCount(), mesh.FaceCount());
+  EXPECT_TRUE(ply.HasUVs());
+  // 16 photos at 256 pixels (a pixel is ~1.7 mm on the object): within a few millimetres.
+  const Mesh truth = ReadMesh(suzanne / "truth" / "mesh.obj");
+  const ChamferResult d = MeasureChamfer(mesh, truth, 20000);
+  EXPECT_LT(d.a_to_b.mean, 0.003) << "mesh -> truth mean " << d.a_to_b.mean;
+  EXPECT_LT(d.b_to_a.mean, 0.004) << "truth -> mesh mean " << d.b_to_a.mean;
+  const Json record = ReadJsonFile(ws / "mesh" / "record.json");
+  EXPECT_GT(record["summary"]["fused_points"].get<int>(), 5000);
+  EXPECT_EQ(record["summary"]["views"].get<int>(), 16);
+
+  // A second run is up to date; the separate stage reads the mesh.
+  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "16",
+                                    "--max-image-size", "256", "--poisson-depth", "8",
+                                    "--faces", "4000"}, dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("up to date"), std::string::npos) << r.output;
+  r = testing::Exec("relume_separate", {shoot, "--workspace", ws.string(), "--resolution", "128"},
+                    dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+
+  r = testing::Exec("relume", {"evaluate-geometry", "--mesh", (ws / "mesh" / "mesh.ply").string(),
+                               "--truth", (suzanne / "truth").string(), "--samples", "5000",
+                               "--out", (dir / "geometry.json").string()}, dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Json geometry = ReadJsonFile(dir / "geometry.json");
+  EXPECT_GT(geometry["chamfer_mm"].get<double>(), 0.0);
+  EXPECT_LT(geometry["chamfer_mm"].get<double>(), 4.0);
+}
+
+TEST(MeshFromPhotosTest, WithoutTheSfmStageItFailsNamingTheMissingFile) {
+  const fs::path suzanne = testing::Suzanne();
+  ASSERT_FALSE(suzanne.empty());
+  const fs::path dir = testing::TempDir("mesh_without_sfm");
+  const testing::Result r = testing::Exec(
+      "relume_mesh", {(suzanne / "shoot").string(), "--workspace", (dir / "ws").string()}, dir);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("sfm/cameras.json"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace relume
