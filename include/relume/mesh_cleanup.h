@@ -16,8 +16,10 @@ namespace relume {
 Mesh TrimFarFromPoints(const Mesh& mesh, const std::vector<glm::vec3>& points, double distance,
                        size_t* removed = nullptr);
 
-// The connected component (faces sharing vertices) with the largest area.
-Mesh KeepLargestComponent(const Mesh& mesh, size_t* removed_faces = nullptr);
+// The connected components (faces sharing vertices) whose area is at least `min_ratio` of the
+// largest one's: the object, without the small floating pieces stereo leaves around it (a
+// ratio below 1 keeps a statue's base when a thin ankle split it from the body).
+Mesh KeepLargestComponents(const Mesh& mesh, double min_ratio, size_t* removed_faces = nullptr);
 
 // Closes boundary loops of at most `max_edges` edges with a fan around their centroid.
 // Returns the number of holes filled; `left` receives the number of larger holes left open.

@@ -95,7 +95,7 @@ Mesh TrimFarFromPoints(const Mesh& mesh, const std::vector<glm::vec3>& points, d
   return SubsetFaces(mesh, keep);
 }
 
-Mesh KeepLargestComponent(const Mesh& mesh, size_t* removed_faces) {
+Mesh KeepLargestComponents(const Mesh& mesh, double min_ratio, size_t* removed_faces) {
   UnionFind uf(mesh.positions.size());
   for (const glm::uvec3& f : mesh.faces) {
     uf.Join(f[0], f[1]);
@@ -108,11 +108,13 @@ Mesh KeepLargestComponent(const Mesh& mesh, size_t* removed_faces) {
                                                         mesh.positions[t[2]] - mesh.positions[t[0]]));
   }
   if (area.empty()) Fail("the reconstructed surface is empty");
-  const uint32_t best =
+  const double largest =
       std::max_element(area.begin(), area.end(), [](auto& a, auto& b) { return a.second < b.second; })
-          ->first;
+          ->second;
   std::vector<uint8_t> keep(mesh.faces.size());
-  for (size_t f = 0; f < mesh.faces.size(); ++f) keep[f] = uf.Find(mesh.faces[f][0]) == best;
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    keep[f] = area[uf.Find(mesh.faces[f][0])] >= min_ratio * largest;
+  }
   if (removed_faces) *removed_faces = size_t(std::count(keep.begin(), keep.end(), 0));
   return SubsetFaces(mesh, keep);
 }

@@ -107,20 +107,44 @@ std::vector<uint8_t> LoadMask(const std::filesystem::path& path, const Intrinsic
   return mask;
 }
 
+// Where two views look at together: the midpoint of their optical axes' common perpendicular
+// when the axes nearly meet in front of both cameras (close-ups of one part of a large object),
+// else the point nearest to all axes.
+glm::dvec3 SharedTarget(const MvsView& a, const MvsView& b, const glm::dvec3& focus) {
+  const glm::dvec3 ca = a.Center(), cb = b.Center();
+  const glm::dvec3 da = glm::transpose(a.R) * glm::dvec3(0, 0, 1),
+                   db = glm::transpose(b.R) * glm::dvec3(0, 0, 1);
+  const double k = glm::dot(da, db), denom = 1 - k * k;
+  if (denom < 1e-4) return focus;  // parallel axes
+  const glm::dvec3 w = ca - cb;
+  const double sa = (k * glm::dot(db, w) - glm::dot(da, w)) / denom;
+  const double sb = (glm::dot(db, w) - k * glm::dot(da, w)) / denom;
+  const glm::dvec3 pa = ca + sa * da, pb = cb + sb * db;
+  if (sa <= 0 || sb <= 0 || glm::length(pa - pb) > 0.25 * std::min(sa, sb)) return focus;
+  return 0.5 * (pa + pb);
+}
+
+bool Sees(const MvsView& v, const glm::dvec3& X) {
+  const glm::dvec3 c = v.R * X + v.t;
+  if (c.z <= 0) return false;
+  const double x = v.fx * c.x / c.z + v.cx, y = v.fy * c.y / c.z + v.cy;
+  return x >= 0.1 * v.width && y >= 0.1 * v.height && x < 0.9 * v.width && y < 0.9 * v.height;
+}
+
 void ChooseNeighbours(std::vector<MvsView>& views, const glm::dvec3& focus,
                       const MvsViewOptions& o) {
   const double lo = o.min_angle_deg * M_PI / 180, hi = o.max_angle_deg * M_PI / 180;
   const double ideal = 0.5 * (lo + hi) * 0.6;  // favour small baselines: better matches
-  for (size_t i = 0; i < views.size(); ++i) {
-    const glm::dvec3 di = glm::normalize(focus - views[i].Center());
-    const double ri = glm::length(focus - views[i].Center());
+  tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
     std::vector<std::pair<double, int>> scored;
     for (size_t j = 0; j < views.size(); ++j) {
       if (j == i) continue;
-      const glm::dvec3 dj = glm::normalize(focus - views[j].Center());
-      const double angle = std::acos(std::clamp(glm::dot(di, dj), -1.0, 1.0));
+      const glm::dvec3 X = SharedTarget(views[i], views[j], focus);
+      if (!Sees(views[i], X) || !Sees(views[j], X)) continue;
+      const glm::dvec3 di = X - views[i].Center(), dj = X - views[j].Center();
+      const double ri = glm::length(di), rj = glm::length(dj);
+      const double angle = std::acos(std::clamp(glm::dot(di, dj) / (ri * rj), -1.0, 1.0));
       if (angle < lo || angle > hi) continue;
-      const double rj = glm::length(focus - views[j].Center());
       const double scale = std::max(ri, rj) / std::min(ri, rj);  // resolution mismatch
       const double s = std::exp(-std::pow((angle - ideal) / (0.5 * (hi - lo)), 2)) / scale;
       scored.push_back({-s, int(j)});
@@ -130,7 +154,7 @@ void ChooseNeighbours(std::vector<MvsView>& views, const glm::dvec3& focus,
     for (size_t k = 0; k < scored.size() && int(k) < o.num_neighbours; ++k) {
       views[i].neighbours.push_back(scored[k].second);
     }
-  }
+  });
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ struct Options {
   relume::FusionOptions fusion;
   relume::PoissonOptions poisson;
   double trim_distance_voxels = 5;
+  double min_component_ratio = 0.1;
   size_t max_hole_edges = 200;
   size_t target_faces = 100000;
   relume::UvAtlasOptions atlas;
@@ -93,6 +94,7 @@ void MeshFromPhotos(const Options& o) {
       {"poisson_trim", o.poisson.trim},
       {"trim_distance_voxels", o.trim_distance_voxels},
       {"max_hole_edges", o.max_hole_edges},
+      {"min_component_ratio", o.min_component_ratio},
       {"faces", o.target_faces},
       {"atlas_cone_deg", o.atlas.max_cone_deg}};
   std::vector<relume::fs::path> inputs = {shoot.images_dir, sfm};
@@ -155,13 +157,13 @@ void MeshFromPhotos(const Options& o) {
   summary["poisson_faces"] = mesh.FaceCount();
   timing["poisson"] = Seconds(t);
 
-  spdlog::info("[5/6] trimming, largest component, holes, decimation to {} faces",
+  spdlog::info("[5/6] trimming, small pieces, holes, decimation to {} faces",
                o.target_faces);
   t = std::chrono::steady_clock::now();
   size_t trimmed = 0, dropped = 0, holes_left = 0;
   mesh = relume::TrimFarFromPoints(mesh, fused.points.positions,
                                    o.trim_distance_voxels * fused.voxel_size, &trimmed);
-  mesh = relume::KeepLargestComponent(mesh, &dropped);
+  mesh = relume::KeepLargestComponents(mesh, o.min_component_ratio, &dropped);
   const size_t filled = relume::FillSmallHoles(&mesh, o.max_hole_edges, &holes_left);
   if (mesh.FaceCount() > o.target_faces) mesh = relume::DecimateMesh(mesh, o.target_faces);
   summary["trimmed_faces"] = trimmed;
@@ -169,7 +171,7 @@ void MeshFromPhotos(const Options& o) {
   summary["holes_filled"] = filled;
   summary["holes_left"] = holes_left;
   summary["boundary_edges"] = relume::CountBoundaryEdges(mesh);
-  spdlog::info("{} faces trimmed, {} in other components, {} holes filled ({} larger left), "
+  spdlog::info("{} faces trimmed, {} in small pieces, {} holes filled ({} larger left), "
                "{} faces, {} boundary edges", trimmed, dropped, filled, holes_left,
                mesh.FaceCount(), summary["boundary_edges"].get<size_t>());
   timing["cleanup"] = Seconds(t);
@@ -222,6 +224,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--colmap", o.poisson.colmap, "The colmap program")->capture_default_str();
     app.add_option("--faces", o.target_faces, "Decimate to this many faces")
+        ->capture_default_str();
+    app.add_option("--min-component-ratio", o.min_component_ratio,
+                   "Keep pieces with at least this share of the largest piece's area")
         ->capture_default_str();
   }, [&] {
     if (!o.import_mesh.empty()) {

@@ -137,9 +137,12 @@ TEST(MeshCleanupTest, LargestComponentAndTrimming) {
   for (glm::uvec3 f : little.faces) both.faces.push_back(f + base);
   both.ComputeNormals();
   size_t removed = 0;
-  const Mesh kept = KeepLargestComponent(both, &removed);
+  const Mesh kept = KeepLargestComponents(both, 0.1, &removed);
   EXPECT_EQ(kept.FaceCount(), big.FaceCount());
   EXPECT_EQ(removed, little.FaceCount());
+  // The small sphere has 4 % of the big one's area: a lower ratio keeps it.
+  EXPECT_EQ(KeepLargestComponents(both, 0.03, &removed).FaceCount(), both.FaceCount());
+  EXPECT_EQ(removed, 0u);
   // Points only on the upper half: trimming keeps about half of the faces.
   std::vector<glm::vec3> points;
   for (const glm::vec3& p : SampleSurface(big, 20000)) {
