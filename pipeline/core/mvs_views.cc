@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
+#include <opencv2/imgproc.hpp>
 
 #include "relume/error.h"
 #include "relume/image.h"
@@ -35,7 +35,8 @@ glm::dvec3 ViewsFocus(const std::vector<MvsView>& views) {
     A += P;
     b += P * v.Center();
   }
-  if (std::abs(glm::determinant(A)) < 1e-12) Fail("multi-view stereo: the cameras' optical axes are all parallel; cannot locate the object");
+  if (std::abs(glm::determinant(A)) < 1e-12)
+    Fail("multi-view stereo: the cameras' optical axes are all parallel; cannot locate the object");
   return glm::inverse(A) * b;
 }
 
@@ -137,17 +138,24 @@ void ChooseNeighbours(std::vector<MvsView>& views, const glm::dvec3& focus,
   const double ideal = 0.5 * (lo + hi) * 0.6;  // favour small baselines: better matches
   tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
     std::vector<std::pair<double, int>> scored;
-    for (size_t j = 0; j < views.size(); ++j) {
-      if (j == i) continue;
-      const glm::dvec3 X = SharedTarget(views[i], views[j], focus);
-      if (!Sees(views[i], X) || !Sees(views[j], X)) continue;
-      const glm::dvec3 di = X - views[i].Center(), dj = X - views[j].Center();
-      const double ri = glm::length(di), rj = glm::length(dj);
-      const double angle = std::acos(std::clamp(glm::dot(di, dj) / (ri * rj), -1.0, 1.0));
-      if (angle < lo || angle > hi) continue;
-      const double scale = std::max(ri, rj) / std::min(ri, rj);  // resolution mismatch
-      const double s = std::exp(-std::pow((angle - ideal) / (0.5 * (hi - lo)), 2)) / scale;
-      scored.push_back({-s, int(j)});
+    // A view with fewer than 2 partners in range (sparse photo sets) accepts up to 1.5 x the
+    // largest angle: wide-baseline matches beat an empty depth map.
+    for (double widen : {1.0, 1.5}) {
+      if (scored.size() >= 2) break;
+      scored.clear();
+      const double top = hi * widen;
+      for (size_t j = 0; j < views.size(); ++j) {
+        if (j == i) continue;
+        const glm::dvec3 X = SharedTarget(views[i], views[j], focus);
+        if (!Sees(views[i], X) || !Sees(views[j], X)) continue;
+        const glm::dvec3 di = X - views[i].Center(), dj = X - views[j].Center();
+        const double ri = glm::length(di), rj = glm::length(dj);
+        const double angle = std::acos(std::clamp(glm::dot(di, dj) / (ri * rj), -1.0, 1.0));
+        if (angle < lo || angle > top) continue;
+        const double scale = std::max(ri, rj) / std::min(ri, rj);  // resolution mismatch
+        const double s = std::exp(-std::pow((angle - ideal) / (0.5 * (hi - lo)), 2)) / scale;
+        scored.push_back({-s, int(j)});
+      }
     }
     std::sort(scored.begin(), scored.end());
     views[i].neighbours.clear();
@@ -231,15 +239,17 @@ std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
       v.depth_max = z + 0.7 * median_distance;
     }
     if (!(v.depth_max > v.depth_min && v.depth_min > 0)) {
-      Fail("multi-view stereo: photo {} does not look at the object (depth range {}..{})",
-           v.name, v.depth_min, v.depth_max);
+      Fail("multi-view stereo: photo {} does not look at the object (depth range {}..{})", v.name,
+           v.depth_min, v.depth_max);
     }
   }
   ChooseNeighbours(views, focus, options);
   for (const MvsView& v : views) {
     if (v.neighbours.empty()) {
-      spdlog::warn("multi-view stereo: photo {} has no neighbour within {}..{} degrees; its "
-                   "depth map stays empty", v.name, options.min_angle_deg, options.max_angle_deg);
+      spdlog::warn(
+          "multi-view stereo: photo {} has no neighbour within {}..{} degrees; its "
+          "depth map stays empty",
+          v.name, options.min_angle_deg, options.max_angle_deg);
     }
   }
   return views;

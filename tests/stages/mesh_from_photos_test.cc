@@ -26,8 +26,8 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
       "relume_sfm", {shoot, "--workspace", ws.string(), "--import-cameras",
                      (suzanne / "truth" / "cameras.json").string()}, dir);
   ASSERT_EQ(r.status, 0) << r.output;
-  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "16",
-                                    "--max-image-size", "256", "--poisson-depth", "8",
+  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "24",
+                                    "--max-image-size", "224", "--poisson-depth", "8",
                                     "--faces", "4000"}, dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("[2/6] PatchMatch"), std::string::npos) << r.output;
@@ -42,9 +42,9 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   const Mesh ply = ReadMesh(ws / "mesh" / "mesh.ply");
   EXPECT_EQ(ply.FaceCount(), mesh.FaceCount());
   EXPECT_TRUE(ply.HasUVs());
-  // 16 photos at 256 pixels (a pixel is ~1.7 mm on the object): what is built lies within a
-  // few millimetres of the truth. Only 3 of the 16 look from below, too far apart to match,
-  // so the underside is missing: completeness is asserted on the median only.
+  // 24 photos at 224 pixels (a pixel is ~2 mm on the object): what is built lies within a
+  // few millimetres of the truth. Only 5 of the 24 look from below, 72 degrees apart, so
+  // the underside is thin: completeness is asserted on the median only.
   const Mesh truth = ReadMesh(suzanne / "truth" / "mesh.obj");
   const ChamferResult d = MeasureChamfer(mesh, truth, 20000);
   EXPECT_LT(d.a_to_b.mean, 0.003) << "mesh -> truth mean " << d.a_to_b.mean;
@@ -52,11 +52,11 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   EXPECT_LT(d.b_to_a.median, 0.003) << "truth -> mesh median " << d.b_to_a.median;
   const Json record = ReadJsonFile(ws / "mesh" / "record.json");
   EXPECT_GT(record["summary"]["fused_points"].get<int>(), 5000);
-  EXPECT_EQ(record["summary"]["views"].get<int>(), 16);
+  EXPECT_EQ(record["summary"]["views"].get<int>(), 24);
 
   // A second run is up to date; the separate stage reads the mesh.
-  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "16",
-                                    "--max-image-size", "256", "--poisson-depth", "8",
+  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "24",
+                                    "--max-image-size", "224", "--poisson-depth", "8",
                                     "--faces", "4000"}, dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("up to date"), std::string::npos) << r.output;
