@@ -22,7 +22,7 @@ struct OrientedPoints {
 };
 
 struct FusionOptions {
-  int min_consistent = 2;          // neighbour views that must agree
+  int min_consistent = 2;  // neighbour views that must agree
   float max_reprojection_px = 1.0f;
   float max_relative_depth = 0.01f;
   float max_normal_deg = 30.0f;

@@ -38,7 +38,7 @@ struct MvsView {
 struct MvsViewOptions {
   int max_image_size = 640;  // longer side at most this many pixels (0: full size)
   int num_neighbours = 5;
-  double min_angle_deg = 4;   // triangulation angle range for neighbour views
+  double min_angle_deg = 4;  // triangulation angle range for neighbour views
   double max_angle_deg = 45;
   int max_views = 0;  // 0: every photo; else this many, evenly spread over the sorted names
 };

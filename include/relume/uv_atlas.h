@@ -11,9 +11,9 @@
 namespace relume {
 
 struct UvAtlasOptions {
-  double max_cone_deg = 55;      // largest angle of a face normal to its chart's axis
-  int resolution_hint = 1024;    // texels per side the atlas is meant for (sets the margin)
-  double margin_texels = 3;      // empty texels around every chart
+  double max_cone_deg = 55;    // largest angle of a face normal to its chart's axis
+  int resolution_hint = 1024;  // texels per side the atlas is meant for (sets the margin)
+  double margin_texels = 3;    // empty texels around every chart
 };
 
 struct UvAtlasReport {

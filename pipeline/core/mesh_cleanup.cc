@@ -6,11 +6,11 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include <tbb/parallel_for.h>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModNormalFlippingT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
-#include <tbb/parallel_for.h>
 
 #include "relume/error.h"
 
@@ -104,13 +104,14 @@ Mesh KeepLargestComponents(const Mesh& mesh, double min_ratio, size_t* removed_f
   std::unordered_map<uint32_t, double> area;
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
     const glm::uvec3& t = mesh.faces[f];
-    area[uf.Find(t[0])] += 0.5 * glm::length(glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]],
-                                                        mesh.positions[t[2]] - mesh.positions[t[0]]));
+    area[uf.Find(t[0])] +=
+        0.5 * glm::length(glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]],
+                                     mesh.positions[t[2]] - mesh.positions[t[0]]));
   }
   if (area.empty()) Fail("the reconstructed surface is empty");
-  const double largest =
-      std::max_element(area.begin(), area.end(), [](auto& a, auto& b) { return a.second < b.second; })
-          ->second;
+  const double largest = std::max_element(area.begin(), area.end(), [](auto& a, auto& b) {
+                           return a.second < b.second;
+                         })->second;
   std::vector<uint8_t> keep(mesh.faces.size());
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
     keep[f] = area[uf.Find(mesh.faces[f][0])] >= min_ratio * largest;

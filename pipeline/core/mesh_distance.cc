@@ -82,10 +82,12 @@ TriangleGrid::TriangleGrid(const Mesh& mesh) : mesh_(mesh) {
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
     const glm::uvec3& t = mesh.faces[f];
     const glm::vec3 a = mesh.positions[t[0]], b = mesh.positions[t[1]], c = mesh.positions[t[2]];
-    const glm::ivec3 c0 = glm::clamp(glm::ivec3(glm::floor((glm::min(a, glm::min(b, c)) - origin_) / cell_)),
-                                     glm::ivec3(0), dims_ - 1);
-    const glm::ivec3 c1 = glm::clamp(glm::ivec3(glm::floor((glm::max(a, glm::max(b, c)) - origin_) / cell_)),
-                                     glm::ivec3(0), dims_ - 1);
+    const glm::ivec3 c0 =
+        glm::clamp(glm::ivec3(glm::floor((glm::min(a, glm::min(b, c)) - origin_) / cell_)),
+                   glm::ivec3(0), dims_ - 1);
+    const glm::ivec3 c1 =
+        glm::clamp(glm::ivec3(glm::floor((glm::max(a, glm::max(b, c)) - origin_) / cell_)),
+                   glm::ivec3(0), dims_ - 1);
     for (int z = c0.z; z <= c1.z; ++z) {
       for (int y = c0.y; y <= c1.y; ++y) {
         for (int x = c0.x; x <= c1.x; ++x) {
@@ -105,7 +107,8 @@ TriangleGrid::TriangleGrid(const Mesh& mesh) : mesh_(mesh) {
 float TriangleGrid::Distance(const glm::vec3& p) const {
   const glm::ivec3 q = glm::ivec3(glm::floor((p - origin_) / cell_));
   float best2 = 1e30f;
-  const int max_ring = std::max({dims_.x, dims_.y, dims_.z}) + std::max({std::abs(q.x), std::abs(q.y), std::abs(q.z)});
+  const int max_ring = std::max({dims_.x, dims_.y, dims_.z}) +
+                       std::max({std::abs(q.x), std::abs(q.y), std::abs(q.z)});
   for (int r = 0; r <= max_ring; ++r) {
     for (int z = q.z - r; z <= q.z + r; ++z) {
       if (z < 0 || z >= dims_.z) continue;

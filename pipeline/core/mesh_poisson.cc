@@ -30,8 +30,10 @@ fs::path Which(const std::string& name) {
     const fs::path candidate = fs::path(dir) / name;
     if (access(candidate.c_str(), X_OK) == 0) return candidate;
   }
-  Fail("cannot find the '{}' program in PATH (COLMAP's poisson_mesher builds the surface; "
-       "install colmap)", name);
+  Fail(
+      "cannot find the '{}' program in PATH (COLMAP's poisson_mesher builds the surface; "
+      "install colmap)",
+      name);
 }
 
 std::string LogTail(const fs::path& log) {

@@ -61,8 +61,7 @@ void MakeWindow(const Context& c, int x, int y, Window* w) {
     const int qy = std::clamp(y + c.offsets[i].y, 0, r.height - 1);
     const float v = r.gray[size_t(qy) * r.width + qx];
     const float d = v - centre;
-    const float wt =
-        c.spatial[i] * std::exp(-d * d / (2 * c.o.sigma_color * c.o.sigma_color));
+    const float wt = c.spatial[i] * std::exp(-d * d / (2 * c.o.sigma_color * c.o.sigma_color));
     w->value[w->n] = v;
     w->weight[w->n] = wt;
     w->pos[w->n] = glm::vec2(qx + 0.5f, qy + 0.5f);
@@ -134,8 +133,8 @@ glm::vec3 RandomNormal(Rng& rng, const glm::vec3& ray) {
 }
 
 glm::vec3 PerturbNormal(Rng& rng, const glm::vec3& n, float amount, const glm::vec3& ray) {
-  glm::vec3 p = glm::normalize(n + amount * glm::vec3(rng.Symmetric(), rng.Symmetric(),
-                                                      rng.Symmetric()));
+  glm::vec3 p =
+      glm::normalize(n + amount * glm::vec3(rng.Symmetric(), rng.Symmetric(), rng.Symmetric()));
   // Keep it facing the camera, at most ~84 degrees from the viewing direction.
   if (glm::dot(p, -glm::normalize(ray)) < 0.1f) return n;
   return p;
@@ -242,8 +241,9 @@ DepthNormalMap PatchMatchView(const std::vector<MvsView>& views, size_t ref_inde
           consider(depth + rng.Symmetric() * dd, PerturbNormal(rng, normal, na, ray));
           consider(depth, PerturbNormal(rng, normal, na, ray));
           consider(depth + rng.Symmetric() * dd, normal);
-          if (it == 0) consider(1.0f / (inv_max + rng.Uniform() * (inv_min - inv_max)),
-                                RandomNormal(rng, ray));
+          if (it == 0)
+            consider(1.0f / (inv_max + rng.Uniform() * (inv_min - inv_max)),
+                     RandomNormal(rng, ray));
           out.cost[i] = best;
           out.depth[i] = depth;
           out.normal[i] = normal;

@@ -118,7 +118,8 @@ class ChartCanvas {
  private:
   static uint64_t Key(int x, int y) { return (uint64_t(uint32_t(x)) << 32) | uint32_t(y); }
   void Cells(const glm::dvec2* t, glm::ivec2* lo, glm::ivec2* hi) const {
-    const glm::dvec2 a = glm::min(t[0], glm::min(t[1], t[2])), b = glm::max(t[0], glm::max(t[1], t[2]));
+    const glm::dvec2 a = glm::min(t[0], glm::min(t[1], t[2])),
+                     b = glm::max(t[0], glm::max(t[1], t[2]));
     *lo = glm::ivec2(glm::floor(a / cell_));
     *hi = glm::ivec2(glm::floor(b / cell_));
   }

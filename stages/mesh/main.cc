@@ -62,41 +62,42 @@ void ImportMesh(const Options& o) {
   relume::Mesh mesh = relume::ReadMesh(o.import_mesh);
   mesh.Check(o.import_mesh);
   if (!mesh.HasUVs()) {
-    relume::Fail("{}: the mesh has no UV coordinates; import a mesh with UVs, or leave out "
-                 "--import-mesh to build the surface (and its atlas) from the photos",
-                 o.import_mesh);
+    relume::Fail(
+        "{}: the mesh has no UV coordinates; import a mesh with UVs, or leave out "
+        "--import-mesh to build the surface (and its atlas) from the photos",
+        o.import_mesh);
   }
   FinishAndWrite(run, std::move(mesh), relume::Json::object());
 }
 
 void MeshFromPhotos(const Options& o) {
   if (o.shoot.empty()) {
-    relume::Fail("building the surface from the photos needs the shoot folder: relume_mesh "
-                 "SHOOT --workspace WS (or pass --import-mesh FILE)");
+    relume::Fail(
+        "building the surface from the photos needs the shoot folder: relume_mesh "
+        "SHOOT --workspace WS (or pass --import-mesh FILE)");
   }
   const relume::Shoot shoot = relume::LoadShoot(o.shoot);
   const relume::fs::path sfm = relume::fs::path(o.workspace) / "sfm";
   if (!relume::fs::exists(sfm / "cameras.json")) {
     relume::Fail("{}: missing; run the sfm stage first", (sfm / "cameras.json").string());
   }
-  const relume::Json parameters = {
-      {"import_mesh", false},
-      {"max_image_size", o.views.max_image_size},
-      {"max_views", o.views.max_views},
-      {"neighbours", o.views.num_neighbours},
-      {"window_radius", o.patchmatch.window_radius},
-      {"window_step", o.patchmatch.window_step},
-      {"iterations", o.patchmatch.iterations},
-      {"max_cost", o.patchmatch.max_cost},
-      {"min_consistent", o.fusion.min_consistent},
-      {"voxel_size", o.fusion.voxel_size},
-      {"poisson_depth", o.poisson.depth},
-      {"poisson_trim", o.poisson.trim},
-      {"trim_distance_voxels", o.trim_distance_voxels},
-      {"max_hole_edges", o.max_hole_edges},
-      {"min_component_ratio", o.min_component_ratio},
-      {"faces", o.target_faces},
-      {"atlas_cone_deg", o.atlas.max_cone_deg}};
+  const relume::Json parameters = {{"import_mesh", false},
+                                   {"max_image_size", o.views.max_image_size},
+                                   {"max_views", o.views.max_views},
+                                   {"neighbours", o.views.num_neighbours},
+                                   {"window_radius", o.patchmatch.window_radius},
+                                   {"window_step", o.patchmatch.window_step},
+                                   {"iterations", o.patchmatch.iterations},
+                                   {"max_cost", o.patchmatch.max_cost},
+                                   {"min_consistent", o.fusion.min_consistent},
+                                   {"voxel_size", o.fusion.voxel_size},
+                                   {"poisson_depth", o.poisson.depth},
+                                   {"poisson_trim", o.poisson.trim},
+                                   {"trim_distance_voxels", o.trim_distance_voxels},
+                                   {"max_hole_edges", o.max_hole_edges},
+                                   {"min_component_ratio", o.min_component_ratio},
+                                   {"faces", o.target_faces},
+                                   {"atlas_cone_deg", o.atlas.max_cone_deg}};
   std::vector<relume::fs::path> inputs = {shoot.images_dir, sfm};
   if (!shoot.masks_dir.empty()) inputs.push_back(shoot.masks_dir);
   relume::StageRun run(o.workspace, "mesh", parameters, inputs);
@@ -113,10 +114,9 @@ void MeshFromPhotos(const Options& o) {
   const relume::CameraSet cameras = relume::ReadCamerasJson(sfm / "cameras.json");
   std::vector<relume::SparsePoint> points;
   if (relume::fs::exists(sfm / "sparse")) points = relume::ReadColmapModel(sfm / "sparse").points;
-  const std::vector<relume::MvsView> views =
-      relume::LoadMvsViews(shoot, cameras, points, o.views);
-  spdlog::info("{} views at {}x{}, {} sparse points", views.size(), views[0].width,
-               views[0].height, points.size());
+  const std::vector<relume::MvsView> views = relume::LoadMvsViews(shoot, cameras, points, o.views);
+  spdlog::info("{} views at {}x{}, {} sparse points", views.size(), views[0].width, views[0].height,
+               points.size());
   timing["load"] = Seconds(t);
 
   spdlog::info("[2/6] PatchMatch depth and normal maps");
@@ -136,12 +136,15 @@ void MeshFromPhotos(const Options& o) {
   t = std::chrono::steady_clock::now();
   const relume::FusionResult fused = relume::FuseDepthMaps(views, maps, o.fusion);
   std::vector<relume::DepthNormalMap>().swap(maps);
-  spdlog::info("{} consistent depth samples -> {} points (voxel {:.2f} mm, {} carved by the "
-               "masks)", fused.consistent_samples, fused.points.size(), fused.voxel_size * 1e3,
-               fused.carved);
+  spdlog::info(
+      "{} consistent depth samples -> {} points (voxel {:.2f} mm, {} carved by the "
+      "masks)",
+      fused.consistent_samples, fused.points.size(), fused.voxel_size * 1e3, fused.carved);
   if (fused.points.size() < 100) {
-    relume::Fail("multi-view stereo found only {} consistent points; the photos may not "
-                 "overlap, or the cameras may be wrong", fused.points.size());
+    relume::Fail(
+        "multi-view stereo found only {} consistent points; the photos may not "
+        "overlap, or the cameras may be wrong",
+        fused.points.size());
   }
   relume::WritePointsPly(run.Output() / "fused.ply", fused.points);
   summary["fused_points"] = fused.points.size();
@@ -157,8 +160,7 @@ void MeshFromPhotos(const Options& o) {
   summary["poisson_faces"] = mesh.FaceCount();
   timing["poisson"] = Seconds(t);
 
-  spdlog::info("[5/6] trimming, small pieces, holes, decimation to {} faces",
-               o.target_faces);
+  spdlog::info("[5/6] trimming, small pieces, holes, decimation to {} faces", o.target_faces);
   t = std::chrono::steady_clock::now();
   size_t trimmed = 0, dropped = 0, holes_left = 0;
   mesh = relume::TrimFarFromPoints(mesh, fused.points.positions,
@@ -171,9 +173,11 @@ void MeshFromPhotos(const Options& o) {
   summary["holes_filled"] = filled;
   summary["holes_left"] = holes_left;
   summary["boundary_edges"] = relume::CountBoundaryEdges(mesh);
-  spdlog::info("{} faces trimmed, {} in small pieces, {} holes filled ({} larger left), "
-               "{} faces, {} boundary edges", trimmed, dropped, filled, holes_left,
-               mesh.FaceCount(), summary["boundary_edges"].get<size_t>());
+  spdlog::info(
+      "{} faces trimmed, {} in small pieces, {} holes filled ({} larger left), "
+      "{} faces, {} boundary edges",
+      trimmed, dropped, filled, holes_left, mesh.FaceCount(),
+      summary["boundary_edges"].get<size_t>());
   timing["cleanup"] = Seconds(t);
 
   spdlog::info("[6/6] UV atlas");
@@ -194,45 +198,55 @@ void MeshFromPhotos(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  return relume::StageMain("mesh", argc, argv, [&](CLI::App& app) {
-    app.add_option("shoot", o.shoot, "Shoot folder (images/, masks/); needed without --import-mesh");
-    app.add_option("--workspace,-w", o.workspace, "Workspace folder")->required();
-    app.add_option("--import-mesh", o.import_mesh, "Mesh made elsewhere, with UVs (OBJ or PLY)");
-    app.add_flag("--force", o.force, "Rerun even when up to date");
-    app.add_option("--max-image-size", o.views.max_image_size,
-                   "Longest side of the images multi-view stereo works on (0: full size)")
-        ->capture_default_str();
-    app.add_option("--max-views", o.views.max_views,
-                   "Use at most this many photos, evenly spread (0: all)")->capture_default_str();
-    app.add_option("--neighbours", o.views.num_neighbours, "Views each photo is matched against")
-        ->capture_default_str();
-    app.add_option("--iterations", o.patchmatch.iterations, "PatchMatch sweeps")
-        ->capture_default_str();
-    app.add_option("--window-radius", o.patchmatch.window_radius, "Matching window half size")
-        ->capture_default_str();
-    app.add_option("--max-cost", o.patchmatch.max_cost, "Drop depths whose 1-NCC exceeds this")
-        ->capture_default_str();
-    app.add_option("--min-consistent", o.fusion.min_consistent,
-                   "Neighbour views that must agree with a depth")->capture_default_str();
-    app.add_option("--voxel-size", o.fusion.voxel_size, "Fusion voxel in metres (0: pixel size)")
-        ->capture_default_str();
-    app.add_option("--poisson-depth", o.poisson.depth, "Poisson octree depth")
-        ->capture_default_str();
-    app.add_option("--poisson-trim", o.poisson.trim,
-                   "Poisson density trim (an octree level; < 0: depth - 3)")->capture_default_str();
-    app.add_option("--poisson-threads", o.poisson.num_threads, "Threads for Poisson")
-        ->capture_default_str();
-    app.add_option("--colmap", o.poisson.colmap, "The colmap program")->capture_default_str();
-    app.add_option("--faces", o.target_faces, "Decimate to this many faces")
-        ->capture_default_str();
-    app.add_option("--min-component-ratio", o.min_component_ratio,
-                   "Keep pieces with at least this share of the largest piece's area")
-        ->capture_default_str();
-  }, [&] {
-    if (!o.import_mesh.empty()) {
-      ImportMesh(o);
-    } else {
-      MeshFromPhotos(o);
-    }
-  });
+  return relume::StageMain(
+      "mesh", argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("shoot", o.shoot,
+                       "Shoot folder (images/, masks/); needed without --import-mesh");
+        app.add_option("--workspace,-w", o.workspace, "Workspace folder")->required();
+        app.add_option("--import-mesh", o.import_mesh,
+                       "Mesh made elsewhere, with UVs (OBJ or PLY)");
+        app.add_flag("--force", o.force, "Rerun even when up to date");
+        app.add_option("--max-image-size", o.views.max_image_size,
+                       "Longest side of the images multi-view stereo works on (0: full size)")
+            ->capture_default_str();
+        app.add_option("--max-views", o.views.max_views,
+                       "Use at most this many photos, evenly spread (0: all)")
+            ->capture_default_str();
+        app.add_option("--neighbours", o.views.num_neighbours,
+                       "Views each photo is matched against")
+            ->capture_default_str();
+        app.add_option("--iterations", o.patchmatch.iterations, "PatchMatch sweeps")
+            ->capture_default_str();
+        app.add_option("--window-radius", o.patchmatch.window_radius, "Matching window half size")
+            ->capture_default_str();
+        app.add_option("--max-cost", o.patchmatch.max_cost, "Drop depths whose 1-NCC exceeds this")
+            ->capture_default_str();
+        app.add_option("--min-consistent", o.fusion.min_consistent,
+                       "Neighbour views that must agree with a depth")
+            ->capture_default_str();
+        app.add_option("--voxel-size", o.fusion.voxel_size,
+                       "Fusion voxel in metres (0: pixel size)")
+            ->capture_default_str();
+        app.add_option("--poisson-depth", o.poisson.depth, "Poisson octree depth")
+            ->capture_default_str();
+        app.add_option("--poisson-trim", o.poisson.trim,
+                       "Poisson density trim (an octree level; < 0: depth - 3)")
+            ->capture_default_str();
+        app.add_option("--poisson-threads", o.poisson.num_threads, "Threads for Poisson")
+            ->capture_default_str();
+        app.add_option("--colmap", o.poisson.colmap, "The colmap program")->capture_default_str();
+        app.add_option("--faces", o.target_faces, "Decimate to this many faces")
+            ->capture_default_str();
+        app.add_option("--min-component-ratio", o.min_component_ratio,
+                       "Keep pieces with at least this share of the largest piece's area")
+            ->capture_default_str();
+      },
+      [&] {
+        if (!o.import_mesh.empty()) {
+          ImportMesh(o);
+        } else {
+          MeshFromPhotos(o);
+        }
+      });
 }

@@ -37,7 +37,8 @@ Mesh Sphere(float r, glm::vec3 c = glm::vec3(0), int rings = 40, int segments = 
       m.faces.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
     }
   }
-  for (int j = 0; j < segments; ++j) m.faces.push_back({at(rings - 1, j), south, at(rings - 1, j + 1)});
+  for (int j = 0; j < segments; ++j)
+    m.faces.push_back({at(rings - 1, j), south, at(rings - 1, j + 1)});
   m.ComputeNormals();
   return m;
 }
@@ -93,7 +94,8 @@ TEST(UvAtlasTest, SampleMeshAtlasIsValidAndOverlapFree) {
   m = DecimateMesh(m, 20000);
   const UvAtlasReport report = BuildUvAtlas(&m);
   ASSERT_EQ(m.corner_uvs.size(), 3 * m.faces.size());
-  for (const glm::vec2& uv : m.corner_uvs) ASSERT_TRUE(uv.x >= 0 && uv.x <= 1 && uv.y >= 0 && uv.y <= 1);
+  for (const glm::vec2& uv : m.corner_uvs)
+    ASSERT_TRUE(uv.x >= 0 && uv.x <= 1 && uv.y >= 0 && uv.y <= 1);
   size_t flipped = 0;
   EXPECT_EQ(OverlappingTexels(m, 2048, &flipped), 0u);
   EXPECT_EQ(flipped, 0u);

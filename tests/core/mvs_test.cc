@@ -90,9 +90,11 @@ TEST(MvsTest, PatchMatchDepthsMatchTheTruthSurface) {
     std::nth_element(rel.begin(), rel.begin() + rel.size() / 2, rel.end());
     std::vector<float> signed_err;
     for (size_t i = 0; i < truth.size(); ++i) {
-      if (truth[i] > 0 && map.depth[i] > 0) signed_err.push_back((map.depth[i] - truth[i]) / truth[i]);
+      if (truth[i] > 0 && map.depth[i] > 0)
+        signed_err.push_back((map.depth[i] - truth[i]) / truth[i]);
     }
-    std::nth_element(signed_err.begin(), signed_err.begin() + signed_err.size() / 2, signed_err.end());
+    std::nth_element(signed_err.begin(), signed_err.begin() + signed_err.size() / 2,
+                     signed_err.end());
     // A pixel here covers ~1.4 mm at 0.7 m (0.2 % of the depth); the 9-pixel window's planar
     // fit over the curved surface costs about 0.1 % at this size (0.015 % at 800 pixels).
     EXPECT_LT(rel[rel.size() / 2], 0.003f) << "view " << ref;

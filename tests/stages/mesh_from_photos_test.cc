@@ -22,13 +22,15 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   ASSERT_FALSE(suzanne.empty());
   const fs::path dir = testing::TempDir("mesh_from_photos"), ws = dir / "ws";
   const std::string shoot = (suzanne / "shoot").string();
-  testing::Result r = testing::Exec(
-      "relume_sfm", {shoot, "--workspace", ws.string(), "--import-cameras",
-                     (suzanne / "truth" / "cameras.json").string()}, dir);
+  testing::Result r = testing::Exec("relume_sfm",
+                                    {shoot, "--workspace", ws.string(), "--import-cameras",
+                                     (suzanne / "truth" / "cameras.json").string()},
+                                    dir);
   ASSERT_EQ(r.status, 0) << r.output;
-  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "24",
-                                    "--max-image-size", "224", "--poisson-depth", "8",
-                                    "--faces", "4000"}, dir);
+  r = testing::Exec("relume_mesh",
+                    {shoot, "--workspace", ws.string(), "--max-views", "24", "--max-image-size",
+                     "224", "--poisson-depth", "8", "--faces", "4000"},
+                    dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("[2/6] PatchMatch"), std::string::npos) << r.output;
 
@@ -55,18 +57,21 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   EXPECT_EQ(record["summary"]["views"].get<int>(), 24);
 
   // A second run is up to date; the separate stage reads the mesh.
-  r = testing::Exec("relume_mesh", {shoot, "--workspace", ws.string(), "--max-views", "24",
-                                    "--max-image-size", "224", "--poisson-depth", "8",
-                                    "--faces", "4000"}, dir);
+  r = testing::Exec("relume_mesh",
+                    {shoot, "--workspace", ws.string(), "--max-views", "24", "--max-image-size",
+                     "224", "--poisson-depth", "8", "--faces", "4000"},
+                    dir);
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("up to date"), std::string::npos) << r.output;
   r = testing::Exec("relume_separate", {shoot, "--workspace", ws.string(), "--resolution", "128"},
                     dir);
   ASSERT_EQ(r.status, 0) << r.output;
 
-  r = testing::Exec("relume", {"evaluate-geometry", "--mesh", (ws / "mesh" / "mesh.ply").string(),
-                               "--truth", (suzanne / "truth").string(), "--samples", "5000",
-                               "--out", (dir / "geometry.json").string()}, dir);
+  r = testing::Exec("relume",
+                    {"evaluate-geometry", "--mesh", (ws / "mesh" / "mesh.ply").string(), "--truth",
+                     (suzanne / "truth").string(), "--samples", "5000", "--out",
+                     (dir / "geometry.json").string()},
+                    dir);
   ASSERT_EQ(r.status, 0) << r.output;
   const Json geometry = ReadJsonFile(dir / "geometry.json");
   EXPECT_NEAR(geometry["mesh_to_truth"]["mean_mm"].get<double>(), d.a_to_b.mean * 1e3,
