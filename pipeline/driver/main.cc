@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <iostream>
 
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "relume/bundle.h"
 #include "relume/error.h"
@@ -29,8 +29,8 @@ relume::Json Overrides(const relume::RunOptions& o) {
 
 int RunPipeline(relume::RunOptions options) {
   options.Check();
-  const relume::Json options_of = relume::StageOptions(
-      relume::ExecutableDir(), options.workspace / ".stage-options.json");
+  const relume::Json options_of =
+      relume::StageOptions(relume::ExecutableDir(), options.workspace / ".stage-options.json");
   relume::Json config =
       relume::ResolveShootConfig(options.shoot, options.config, Overrides(options), options_of);
   relume::Json& lights = config["relight"]["lights"];
@@ -49,8 +49,7 @@ int RunPipeline(relume::RunOptions options) {
   if (!options.from.empty()) first = index(options.from);
   if (!options.to.empty()) last = index(options.to);
   if (options.lights.empty() && last == names.size() - 1) {
-    spdlog::warn("no --lights and no {}/lights.json: relight is skipped",
-                 options.shoot.string());
+    spdlog::warn("no --lights and no {}/lights.json: relight is skipped", options.shoot.string());
     if (first == last) return 0;
     --last;
   }
@@ -58,11 +57,11 @@ int RunPipeline(relume::RunOptions options) {
   const size_t total = last - first + 1;
   for (size_t i = first; i <= last; ++i) {
     spdlog::info("[{}/{}] stage {}", i - first + 1, total, names[i]);
-    const int status = relume::RunProgram(bin / ("relume_" + names[i]),
-                                          relume::StageArguments(names[i], options));
+    const int status =
+        relume::RunProgram(bin / ("relume_" + names[i]), relume::StageArguments(names[i], options));
     if (status != 0) {
-      spdlog::error("stage {} failed (exit {}); earlier stages' results in {} are intact",
-                    names[i], status, options.workspace.string());
+      spdlog::error("stage {} failed (exit {}); earlier stages' results in {} are intact", names[i],
+                    status, options.workspace.string());
       return status;
     }
   }
@@ -94,8 +93,17 @@ int Validate(const std::string& bundle) {
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   // Tools that are stage executables of their own: forward the arguments untouched.
-  const std::vector<std::string> tools = {"evaluate", "evaluate-cameras", "relight", "report",
-                                          "sfm", "mesh", "separate", "fit", "bake", "export"};
+  const std::vector<std::string> tools = {"evaluate",
+                                          "evaluate-cameras",
+                                          "evaluate-geometry",
+                                          "relight",
+                                          "report",
+                                          "sfm",
+                                          "mesh",
+                                          "separate",
+                                          "fit",
+                                          "bake",
+                                          "export"};
   if (argc >= 2 && std::find(tools.begin(), tools.end(), argv[1]) != tools.end()) {
     try {
       std::vector<std::string> args(argv + 2, argv + argc);
@@ -139,11 +147,12 @@ int main(int argc, char** argv) {
   config->add_option("shoot", config_shoot, "Shoot folder (reads SHOOT/relume.toml)");
   config->add_option("--config", config_file, "Configuration file over SHOOT/relume.toml");
   std::string bundle;
-  CLI::App* validate = app.add_subcommand("validate", "Check a bundle's schema, files and checksums");
+  CLI::App* validate =
+      app.add_subcommand("validate", "Check a bundle's schema, files and checksums");
   validate->add_option("bundle", bundle, "Bundle folder")->required();
   app.footer(
-      "Other commands: relume config|evaluate|evaluate-cameras|relight|report|sfm|mesh|separate|"
-      "fit|bake|export --help");
+      "Other commands: relume config|evaluate|evaluate-cameras|evaluate-geometry|relight|report|"
+      "sfm|mesh|separate|fit|bake|export --help");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

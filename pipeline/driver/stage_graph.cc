@@ -14,8 +14,8 @@
 namespace relume {
 
 const std::vector<std::string>& StageNames() {
-  static const std::vector<std::string> names = {"sfm", "mesh", "separate", "fit", "bake",
-                                                 "relight"};
+  static const std::vector<std::string> names = {"sfm", "mesh", "separate",
+                                                 "fit", "bake", "relight"};
   return names;
 }
 
@@ -32,7 +32,9 @@ void RunOptions::Check() const {
 std::vector<std::string> StageArguments(const std::string& stage, const RunOptions& o) {
   const std::string ws = o.workspace.string(), shoot = o.shoot.string();
   std::vector<std::string> args;
-  if (stage == "sfm" || stage == "separate" || stage == "fit" || stage == "bake") {
+  // Stages that read the photos (mesh: for a surface built from them) get the shoot folder.
+  if (stage == "sfm" || stage == "mesh" || stage == "separate" || stage == "fit" ||
+      stage == "bake") {
     args = {shoot, "--workspace", ws};
   } else {
     args = {"--workspace", ws};
