@@ -132,13 +132,13 @@ TEST(ColmapSfm, FailureReportsCommandExitCodeAndLog) {
 }
 
 // Eight photos of the real shoot beside the checkout (textured bronze, in capture order, so
-// neighbours overlap), else of the sample shoot.
+// neighbours overlap). Eight of the synthetic sample's smooth renders give COLMAP too few
+// matches to start a model reliably, so without the shared datasets the test skips.
 std::vector<fs::path> PhotoFolders() {
   std::vector<fs::path> folders;
   if (const fs::path rodin = testing::SharedDataset("rodin"); !rodin.empty()) {
     folders.push_back(rodin / "images");
   }
-  folders.push_back(testing::SampleShoot() / "shoot" / "images");
   return folders;
 }
 
@@ -158,7 +158,7 @@ TEST(ColmapSfm, RunsColmapOnEightPhotos) {
     o.image_names = names;
     break;
   }
-  if (o.images_dir.empty()) GTEST_SKIP() << "no sample photos";
+  if (o.images_dir.empty()) GTEST_SKIP() << "the shared rodin dataset is not beside the checkout";
   o.work_dir = testing::TempDir("sfm-real");
   o.max_image_size = 800;
   o.max_num_features = 2000;
