@@ -26,7 +26,11 @@ for method in ibr fitted; do
     --out "$WS/evaluate-$method" --method "$method"
 done
 
+echo "== relume report (held-out photos predicted, coverage, fit maps)"
+"$RELUME" report "$WS"
+
 echo
+echo "Report:         $WS/report/index.html  (open in any browser, offline)"
 echo "Bundle:         $WS/bundle  (manifest.json lists every file)"
 echo "Relit images:   $WS/relight/  (<view>_<light>.exr linear, .png sRGB)"
 for method in ibr fitted; do
