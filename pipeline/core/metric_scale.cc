@@ -17,6 +17,7 @@ double Median(std::vector<double> v) {
 
 double RelativeSpread(const std::vector<double>& values, double median) {
   std::vector<double> deviations;
+  deviations.reserve(values.size());
   for (double v : values) deviations.push_back(std::abs(v / median - 1.0));
   return Median(deviations);
 }

@@ -40,7 +40,7 @@ Similarity EstimateSimilarity(const std::vector<glm::dvec3>& from,
   const double var_x = xc.squaredNorm() / double(n);
   const Eigen::Matrix3d cov = yc * xc.transpose() / double(n);
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(cov, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d sv = svd.singularValues();
+  const Eigen::Vector3d& sv = svd.singularValues();
   // Collinear (or coincident) points leave the rotation about their line undetermined.
   if (var_x <= 0.0 || sv(1) <= 1e-12 * std::max(sv(0), 1e-300)) {
     Fail("similarity: the {} points are collinear or coincident; cannot align", n);
