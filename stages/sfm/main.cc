@@ -51,6 +51,7 @@ relume::MetricScale ChooseScale(const ScaleOptions& o, const relume::ColmapModel
   }
   if (o.source == "none") return {"none", {}, 0, 0};
   std::vector<double> focus;
+  focus.reserve(cameras.size());
   for (const relume::Camera& c : cameras) {
     focus.push_back(relume::ReadPhotoExif(shoot.ImagePath(c.image_name)).subject_distance_m);
   }
