@@ -5,16 +5,10 @@
 #include <vector>
 
 #include "relume/error.h"
+#include "relume/statistics.h"
 
 namespace relume {
 namespace {
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return std::nan("");
-  const size_t mid = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + mid, values.end());
-  return values[mid];
-}
 
 // The same UV in another map's pixels (both have row 0 = v 1).
 glm::vec2 TexelInMap(int x, int y, int resolution, const Image& map) {

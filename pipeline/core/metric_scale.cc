@@ -5,15 +5,10 @@
 #include <unordered_map>
 
 #include "relume/error.h"
+#include "relume/statistics.h"
 
 namespace relume {
 namespace {
-
-double Median(std::vector<double> v) {
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 double RelativeSpread(const std::vector<double>& values, double median) {
   std::vector<double> deviations;

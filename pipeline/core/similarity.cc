@@ -6,16 +6,10 @@
 #include <Eigen/Dense>
 
 #include "relume/error.h"
+#include "relume/statistics.h"
 
 namespace relume {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 double RotationAngleDeg(const glm::dmat3& a, const glm::dmat3& b) {
   const glm::dmat3 d = a * glm::transpose(b);
