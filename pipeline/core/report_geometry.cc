@@ -10,6 +10,7 @@
 #include "relume/report_images.h"
 #include "relume/report_svg.h"
 #include "relume/separation.h"
+#include "relume/statistics.h"
 #include "relume/texel_samples.h"
 
 namespace relume {
@@ -35,17 +36,10 @@ std::vector<const Camera*> ViewCameras(const ReportContext& ctx) {
 
 std::string MeshProblem(const ReportContext& ctx) {
   if (!ctx.HasRecord("mesh") || !fs::exists(ctx.Stage("mesh") / "mesh.obj")) {
-    return "No mesh: the mesh stage has not run in this workspace (building the surface from "
-           "the photos is not available yet; run with --import-mesh).";
+    return "No mesh: the mesh stage has not run in this workspace (relume run, or relume mesh "
+           "with the photos or --import-mesh).";
   }
   return "";
-}
-
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
-  const size_t k = std::min(v.size() - 1, size_t(p * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
 }
 
 }  // namespace
