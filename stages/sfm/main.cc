@@ -40,7 +40,7 @@ struct ScaleOptions {
 // Gives COLMAP's model (arbitrary units) metres, from the source the user chose; "auto" takes
 // reference cameras or a known distance when given, else the photos' EXIF focus distances.
 relume::MetricScale ChooseScale(const ScaleOptions& o, const relume::ColmapModel& model,
-                                const relume::Shoot& shoot) {
+                                const std::map<std::string, relume::PhotoExif>& exif) {
   const auto& cameras = model.cameras.cameras;
   if (o.source == "reference" || (o.source == "auto" && !o.reference.empty())) {
     return relume::ScaleFromReference(model, relume::ReadCameras(o.reference));
@@ -53,7 +53,8 @@ relume::MetricScale ChooseScale(const ScaleOptions& o, const relume::ColmapModel
   std::vector<double> focus;
   focus.reserve(cameras.size());
   for (const relume::Camera& c : cameras) {
-    focus.push_back(relume::ReadPhotoExif(shoot.ImagePath(c.image_name)).subject_distance_m);
+    const auto it = exif.find(c.image_name);
+    focus.push_back(it != exif.end() ? it->second.subject_distance_m : 0.0);
   }
   try {
     return relume::ScaleFromFocusDistances(model, focus, "subject_distance");
@@ -100,13 +101,13 @@ relume::Json Registration(const relume::Shoot& shoot, const relume::CameraSet& c
 }
 
 // Opens every photo's header before COLMAP sees it, so a corrupt or mislabelled file is named
-// here, and either stops the stage or is left out with a warning.
-std::vector<std::string> ReadablePhotos(const relume::Shoot& shoot, bool skip) {
-  std::vector<std::string> readable;
+// here, and either stops the stage or is left out with a warning. Returns the readable
+// photos' EXIF, by name.
+std::map<std::string, relume::PhotoExif> ReadablePhotos(const relume::Shoot& shoot, bool skip) {
+  std::map<std::string, relume::PhotoExif> readable;
   for (const std::string& name : shoot.image_names) {
     try {
-      relume::ReadPhotoExif(shoot.ImagePath(name));
-      readable.push_back(name);
+      readable.emplace(name, relume::ReadPhotoExif(shoot.ImagePath(name)));
     } catch (const relume::Error& e) {
       if (!skip) {
         throw relume::Error(std::string(e.what()) + " (pass --unreadable skip to leave it out)");
@@ -194,13 +195,14 @@ int main(int argc, char** argv) {
           summary["source"] = "import";
           registration = Registration(shoot, cameras, nullptr);
         } else {
-          const std::vector<std::string> readable = ReadablePhotos(shoot, unreadable == "skip");
+          const std::map<std::string, relume::PhotoExif> readable =
+              ReadablePhotos(shoot, unreadable == "skip");
           if (readable.size() < shoot.image_names.size()) {
             summary["unreadable"] = shoot.image_names.size() - readable.size();
           }
           relume::ColmapSfmOptions options;
           options.images_dir = shoot.images_dir;
-          options.image_names = readable;
+          for (const auto& [name, exif] : readable) options.image_names.push_back(name);
           options.work_dir = run.Output() / "colmap";
           options.colmap = colmap;
           options.matcher = matcher;
@@ -221,7 +223,7 @@ int main(int argc, char** argv) {
             }
             throw;
           }
-          const relume::MetricScale scale = ChooseScale(scale_options, result.model, shoot);
+          const relume::MetricScale scale = ChooseScale(scale_options, result.model, readable);
           if (scale.method != "none") {
             spdlog::info(
                 "metric scale from {}: {:.6g} m per model unit ({} photos, spread {:.1f} %)",
