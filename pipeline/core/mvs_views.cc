@@ -42,8 +42,27 @@ glm::dvec3 ViewsFocus(const std::vector<MvsView>& views) {
 
 namespace {
 
-// Working-resolution pinhole image of a photo: area-averaged down, then remapped through the
-// distortion model so every later step can use a plain pinhole projection.
+// One channel resized to w x h with `interpolation`, then remapped through the distortion
+// model so every later step can use a plain pinhole projection.
+cv::Mat ToPinhole(const cv::Mat& channel, const Intrinsics& k, int w, int h, int interpolation) {
+  cv::Mat small;
+  cv::resize(channel, small, cv::Size(w, h), 0, 0, interpolation);
+  const Intrinsics ks = k.Rescaled(w, h);
+  if (!ks.HasDistortion()) return small;
+  cv::Mat mx(h, w, CV_32F), my(h, w, CV_32F);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const glm::dvec2 d = ks.Distort({(x + 0.5 - ks.cx) / ks.fx, (y + 0.5 - ks.cy) / ks.fy});
+      mx.at<float>(y, x) = float(d.x * ks.fx + ks.cx - 0.5);
+      my.at<float>(y, x) = float(d.y * ks.fy + ks.cy - 0.5);
+    }
+  }
+  cv::Mat out;
+  cv::remap(small, out, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+  return out;
+}
+
+// Working-resolution pinhole grey image of a photo (area-averaged when shrinking).
 void Undistort(const Image& photo, const Intrinsics& k, double scale, MvsView* view) {
   cv::Mat src(photo.height, photo.width, CV_32FC(photo.channels),
               const_cast<float*>(photo.pixels.data()));
@@ -55,25 +74,8 @@ void Undistort(const Image& photo, const Intrinsics& k, double scale, MvsView* v
   } else {
     cv::extractChannel(src, gray, 0);
   }
-  const int w = view->width, h = view->height;
-  cv::Mat small;
-  cv::resize(gray, small, cv::Size(w, h), 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-  const Intrinsics ks = k.Rescaled(w, h);
-  cv::Mat out;
-  if (ks.HasDistortion()) {
-    cv::Mat mx(h, w, CV_32F), my(h, w, CV_32F);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const glm::dvec2 n((x + 0.5 - ks.cx) / ks.fx, (y + 0.5 - ks.cy) / ks.fy);
-        const glm::dvec2 d = ks.Distort(n);
-        mx.at<float>(y, x) = float(d.x * ks.fx + ks.cx - 0.5);
-        my.at<float>(y, x) = float(d.y * ks.fy + ks.cy - 0.5);
-      }
-    }
-    cv::remap(small, out, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
-  } else {
-    out = small;
-  }
+  const cv::Mat out = ToPinhole(gray, k, view->width, view->height,
+                                scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   view->gray.assign(out.begin<float>(), out.end<float>());
 }
 
@@ -83,22 +85,7 @@ std::vector<uint8_t> LoadMask(const std::filesystem::path& path, const Intrinsic
   cv::Mat src(m.height, m.width, CV_32FC(m.channels), const_cast<float*>(m.pixels.data()));
   cv::Mat c0;
   cv::extractChannel(src, c0, 0);
-  cv::Mat small;
-  cv::resize(c0, small, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  const Intrinsics ks = k.Rescaled(w, h);
-  if (ks.HasDistortion()) {
-    cv::Mat mx(h, w, CV_32F), my(h, w, CV_32F);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const glm::dvec2 d = ks.Distort({(x + 0.5 - ks.cx) / ks.fx, (y + 0.5 - ks.cy) / ks.fy});
-        mx.at<float>(y, x) = float(d.x * ks.fx + ks.cx - 0.5);
-        my.at<float>(y, x) = float(d.y * ks.fy + ks.cy - 0.5);
-      }
-    }
-    cv::Mat o;
-    cv::remap(small, o, mx, my, cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
-    small = o;
-  }
+  const cv::Mat small = ToPinhole(c0, k, w, h, cv::INTER_AREA);
   cv::Mat bin = small >= 0.5f;
   cv::dilate(bin, bin, cv::Mat::ones(3, 3, CV_8U));
   std::vector<uint8_t> mask(size_t(w) * h);
