@@ -74,8 +74,8 @@ void Undistort(const Image& photo, const Intrinsics& k, double scale, MvsView* v
   } else {
     cv::extractChannel(src, gray, 0);
   }
-  const cv::Mat out = ToPinhole(gray, k, view->width, view->height,
-                                scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  const cv::Mat out =
+      ToPinhole(gray, k, view->width, view->height, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
   view->gray.assign(out.begin<float>(), out.end<float>());
 }
 
