@@ -13,8 +13,8 @@ namespace relume {
 
 struct FitOptions {
   int max_iterations = 40;
-  int min_samples = 3;        // fewer: the texel keeps the prior and confidence 0
-  bool smith_g = true;        // separable Smith shadowing-masking in the model
+  int min_samples = 3;  // fewer: the texel keeps the prior and confidence 0
+  bool smith_g = true;  // separable Smith shadowing-masking in the model
   float min_alpha = 0.005f;
   float max_alpha = 1.0f;
   // Prior material for texels the photos do not constrain.
@@ -28,6 +28,10 @@ struct FitOptions {
   // Expected measurement noise: floor + relative * radiance (JPEG, sensor, registration).
   float noise_floor = 0.005f;
   float noise_relative = 0.05f;
+  // Residuals beyond this many noise widths count less and less (Cauchy loss).
+  float robust_scale = 1.0f;
+  // Samples are weighted by (n.v)^exponent: grazing views blur texels and misregister.
+  float view_weight_exponent = 3.0f;
   // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
   // a lobe glimpsed by one photo cannot turn into a sparkle (0 disables the pass).
   int neighbourhood_radius = 4;
@@ -41,6 +45,15 @@ struct FitOptions {
   // neighbours' first-pass normals: the noise of one texel's estimate averages out, while a
   // mesh's error, which spans many texels, stays corrected.
   float neighbourhood_normal_sigma = 0.05f;
+  // Metal hypothesis: a texel whose fitted diffuse albedo stays below `metal_max_diffuse` is
+  // refitted with no diffuse term and F0 of its fitted colour scaled to `metal_f0` (metals
+  // reflect 55–100 % at normal incidence; polished gold, silver, copper and brass 91–100 %); the
+  // lower total cost, prior included, wins.
+  bool metal_hypothesis = true;
+  float metal_max_diffuse = 0.2f;
+  float metal_f0 = 0.95f;
+  float metal_f0_sigma = 0.15f;
+  float metal_diffuse_sigma = 0.01f;
 
   void Check() const;
 };
@@ -59,12 +72,15 @@ struct TexelPrior {
 
 // The options' dielectric prior around a diffuse estimate (the first pass's prior).
 TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options);
+// `base` as a metal: no diffuse, F0 of `f0_colour`'s hue at the options' metal reflectance.
+TexelPrior MetalPrior(const TexelPrior& base, const glm::vec3& f0_colour,
+                      const FitOptions& options);
 
 struct TexelFit {
   Material material;
   glm::vec3 normal{0.0f, 0.0f, 1.0f};  // the refined normal (the mesh's without refinement)
-  float rms_error = 0;   // RMS of residuals relative to the measured radiance scale
-  float confidence = 0;  // 0..1
+  float rms_error = 0;                 // RMS of residuals relative to the measured radiance scale
+  float confidence = 0;                // 0..1
   int samples = 0;
 };
 
@@ -79,7 +95,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
 
 struct FitSummary {
   size_t texels = 0;
-  size_t fitted = 0;       // texels with enough samples
+  size_t fitted = 0;  // texels with enough samples
   double mean_rms_error = 0;
   double seconds = 0;
 };

@@ -24,6 +24,21 @@ void FitOptions::Check() const {
   if (!(normal_prior_sigma > 0) || !(neighbourhood_normal_sigma > 0)) {
     Fail("the normal priors' widths must be positive");
   }
+  if (!(robust_scale > 0)) Fail("--robust-scale must be positive");
+  if (!(view_weight_exponent >= 0 && view_weight_exponent <= 16)) {
+    Fail("--view-weight-exponent must be in [0, 16]");
+  }
+  if (neighbourhood_radius < 0 || neighbourhood_radius > 32) {
+    Fail("--neighbourhood-radius must be in [0, 32]");
+  }
+  if (!(neighbourhood_log_alpha_sigma > 0)) Fail("--neighbourhood-alpha-prior must be positive");
+  if (!(metal_f0 > 0 && metal_f0 <= 1)) Fail("--metal-f0 must be in (0, 1]");
+  if (!(metal_max_diffuse >= 0 && metal_max_diffuse <= 1)) {
+    Fail("--metal-max-diffuse must be in [0, 1]");
+  }
+  if (!(metal_f0_sigma > 0) || !(metal_diffuse_sigma > 0)) {
+    Fail("the metal prior's widths must be positive");
+  }
 }
 
 namespace {
@@ -33,8 +48,8 @@ struct FitSample {
   float irradiance;  // E (n.l) / r^2
   float n_dot_l, n_dot_v, n_dot_h;
   glm::vec3 radiance;
-  float weight;      // 1 / expected noise scale of this measurement
-  bool censored;     // clipped: only a prediction below the reading is an error
+  float weight;       // 1 / expected noise scale of this measurement
+  bool censored;      // clipped: only a prediction below the reading is an error
   glm::vec3 l, v, h;  // unit directions to the flash and camera, and their halfway vector
   float e_over_r2;    // E / r^2
 };
@@ -84,6 +99,7 @@ struct TexelCost {
   static constexpr int kPriorResiduals = kParams;
   const std::vector<FitSample>* samples;
   bool smith_g;
+  float robust_scale;
   TexelPrior prior;
   glm::vec3 n{0.0f}, t1{0.0f}, t2{0.0f};
   float normal_sigma = 1.0f;
@@ -121,7 +137,8 @@ struct TexelCost {
       if (smith_g) lobe *= GgxSmithG1(n_dot_l, alpha) * GgxSmithG1(n_dot_v, alpha);
       for (int c = 0; c < 3; ++c) {
         const T predicted = irradiance * (p[c] / T(kPi) + p[3 + c] * lobe);
-        residuals[3 * i + c] = Robust(Residual(predicted, s, c));
+        residuals[3 * i + c] =
+            T(robust_scale) * Robust(Residual(predicted, s, c) / T(robust_scale));
       }
     }
     T* r = residuals + 3 * samples->size();
@@ -144,10 +161,10 @@ template <bool kRefineNormal>
 Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
                                        const TexelPrior& prior, const glm::vec3& n,
                                        const Eigen::Matrix<double, 7, 1>& start,
-                                       const FitOptions& options) {
+                                       const FitOptions& options, double* final_cost) {
   using Cost = TexelCost<kRefineNormal>;
   using Function = ceres::TinySolverAutoDiffFunction<Cost, Eigen::Dynamic, Cost::kParams>;
-  Cost cost{&samples, options.smith_g, prior};
+  Cost cost{&samples, options.smith_g, options.robust_scale, prior};
   cost.n = n;
   TangentFrame(n, &cost.t1, &cost.t2);
   cost.normal_sigma = prior.normal_sigma;
@@ -158,6 +175,7 @@ Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
   ceres::TinySolver<Function> solver;
   solver.options.max_num_iterations = options.max_iterations;
   solver.Solve(function, &p);
+  *final_cost = solver.summary.final_cost;
   Eigen::Matrix<double, 9, 1> out = Eigen::Matrix<double, 9, 1>::Zero();
   out.template head<Cost::kParams>() = p;
   return out;
@@ -191,7 +209,8 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
   for (const FitSample& s : samples) {
     const float lobe = Lobe(s, alpha, smith_g);
     for (int c = 0; c < 3; ++c) {
-      const double r = Residual(double(s.irradiance * (prior.diffuse[c] / kPi + (*f0)[c] * lobe)), s, c);
+      const double r =
+          Residual(double(s.irradiance * (prior.diffuse[c] / kPi + (*f0)[c] * lobe)), s, c);
       cost += r * r;
     }
   }
@@ -225,12 +244,23 @@ TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options) 
   return prior;
 }
 
+TexelPrior MetalPrior(const TexelPrior& base, const glm::vec3& f0_colour,
+                      const FitOptions& options) {
+  TexelPrior prior = base;
+  prior.diffuse = glm::vec3(0.0f);
+  prior.diffuse_sigma = options.metal_diffuse_sigma;
+  const float peak = std::max({f0_colour.x, f0_colour.y, f0_colour.z, 1e-3f});
+  prior.f0 = glm::clamp(f0_colour * (options.metal_f0 / peak), 0.0f, 1.0f);
+  prior.f0_sigma = options.metal_f0_sigma;
+  return prior;
+}
+
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observation* obs,
                   size_t count, const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const TexelPrior& prior, const FitOptions& options) {
-  const glm::vec3 n =
-      options.refine_normals && glm::dot(prior.normal, prior.normal) > 0.5f ? prior.normal
-                                                                           : mesh_normal;
+  const glm::vec3 n = options.refine_normals && glm::dot(prior.normal, prior.normal) > 0.5f
+                          ? prior.normal
+                          : mesh_normal;
   std::vector<FitSample> samples;
   samples.reserve(count);
   for (size_t i = 0; i < count; ++i) {
@@ -241,7 +271,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     // the diffuse samples while still letting them set F0 and alpha.
     samples.push_back({float(flash_intensity * g.n_dot_l / g.r2), g.n_dot_l, g.n_dot_v,
                        std::max(g.n_dot_h, 0.0f), obs[i].radiance,
-                       g.n_dot_v * g.n_dot_v * g.n_dot_v / (options.noise_floor + options.noise_relative * luminance),
+                       std::pow(g.n_dot_v, options.view_weight_exponent) /
+                           (options.noise_floor + options.noise_relative * luminance),
                        obs[i].saturated != 0, g.l, g.v, g.h, float(flash_intensity / g.r2)});
   }
   TexelFit fit;
@@ -252,41 +283,56 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   fit.material.alpha = std::exp(prior.log_alpha);
   if (int(samples.size()) < options.min_samples) return fit;
 
-  float best_alpha = fit.material.alpha;
-  glm::vec3 best_f0 = prior.f0;
-  double best_cost = std::numeric_limits<double>::max();
-  for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
-    glm::vec3 f0;
-    const double cost = GridCost(samples, prior, alpha, options.smith_g, &f0);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best_alpha = alpha;
-      best_f0 = f0;
+  // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
+  auto solve = [&](const TexelPrior& hypothesis, double* cost) {
+    float best_alpha = std::exp(hypothesis.log_alpha);
+    glm::vec3 best_f0 = hypothesis.f0;
+    double best_cost = std::numeric_limits<double>::max();
+    for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
+      glm::vec3 f0;
+      const double c = GridCost(samples, hypothesis, alpha, options.smith_g, &f0);
+      if (c < best_cost) {
+        best_cost = c;
+        best_alpha = alpha;
+        best_f0 = f0;
+      }
     }
+    Eigen::Matrix<double, 7, 1> start;
+    start << hypothesis.diffuse.x, hypothesis.diffuse.y, hypothesis.diffuse.z, best_f0.x, best_f0.y,
+        best_f0.z, std::log(best_alpha);
+    Eigen::Matrix<double, 9, 1> p =
+        options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
+                               : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
+    if (!p.allFinite()) {
+      p.setZero();
+      p.head<7>() = start;
+      *cost = std::numeric_limits<double>::max();
+    }
+    return p;
+  };
+  double cost = 0;
+  Eigen::Matrix<double, 9, 1> p = solve(prior, &cost);
+  // A texel with (almost) no diffuse reflection may be metal, whose clipped highlight leaves
+  // only the lobe's tails, where D ~ alpha^2 / sin^4: F0 alpha^2 is then all the data fix, and
+  // the dielectric prior would pick a dim, wide lobe. Fit the metal hypothesis as well and keep
+  // whichever explains the samples with less cost, its own prior included (MAP).
+  if (options.metal_hypothesis && std::max({p[0], p[1], p[2]}) < options.metal_max_diffuse &&
+      std::max({p[3], p[4], p[5]}) > 2 * options.prior_f0) {
+    double metal_cost = 0;
+    const TexelPrior metal = MetalPrior(prior, glm::vec3(p[3], p[4], p[5]), options);
+    const Eigen::Matrix<double, 9, 1> q = solve(metal, &metal_cost);
+    if (metal_cost < cost) p = q;
   }
 
-  Eigen::Matrix<double, 7, 1> start;
-  start << prior.diffuse.x, prior.diffuse.y, prior.diffuse.z, best_f0.x, best_f0.y, best_f0.z,
-      std::log(best_alpha);
-  const Eigen::Matrix<double, 9, 1> p =
-      options.refine_normals ? SolveTexel<true>(samples, prior, n, start, options)
-                             : SolveTexel<false>(samples, prior, n, start, options);
-
   Material& m = fit.material;
-  const bool finite = p.allFinite();
-  if (finite) {
-    m.diffuse_albedo = glm::clamp(glm::vec3(p[0], p[1], p[2]), 0.0f, 1.0f);
-    m.specular_f0 = glm::clamp(glm::vec3(p[3], p[4], p[5]), 0.0f, 1.0f);
-    m.alpha = std::clamp(float(std::exp(p[6])), options.min_alpha, options.max_alpha);
-    if (options.refine_normals) {
-      glm::vec3 t1, t2;
-      TangentFrame(n, &t1, &t2);
-      fit.normal = glm::normalize(n + float(p[7]) * t1 + float(p[8]) * t2);
-      Reshade(fit.normal, &samples);
-    }
-  } else {
-    m.specular_f0 = best_f0;
-    m.alpha = best_alpha;
+  m.diffuse_albedo = glm::clamp(glm::vec3(p[0], p[1], p[2]), 0.0f, 1.0f);
+  m.specular_f0 = glm::clamp(glm::vec3(p[3], p[4], p[5]), 0.0f, 1.0f);
+  m.alpha = std::clamp(float(std::exp(p[6])), options.min_alpha, options.max_alpha);
+  if (options.refine_normals) {
+    glm::vec3 t1, t2;
+    TangentFrame(n, &t1, &t2);
+    fit.normal = glm::normalize(n + float(p[7]) * t1 + float(p[8]) * t2);
+    Reshade(fit.normal, &samples);
   }
   // Error: RMS of residuals relative to the mean measured radiance.
   double sum_sq = 0, sum_signal = 0;
@@ -309,8 +355,8 @@ namespace {
 
 // Median F0 (per channel) and log alpha of the fitted texels within `radius`: the second
 // pass's prior.
-TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits,
-                              size_t t, const FitOptions& options, const TexelPrior& base) {
+TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
+                              const FitOptions& options, const TexelPrior& base) {
   const int res = atlas.resolution, r = options.neighbourhood_radius;
   const uint32_t texel = atlas.texel_of_index[t];
   const int cx = int(texel % res), cy = int(texel / res);
@@ -360,21 +406,23 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
     Progress progress(label, atlas.Count());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 256),
                       [&](const tbb::blocked_range<size_t>& range) {
-      for (size_t t = range.begin(); t != range.end(); ++t) {
-        (*fits)[t] = FitTexel(atlas.positions[t], atlas.normals[t], samples.Begin(t),
-                              samples.CountAt(t), photos, flash_intensity, prior_of(t), options);
-      }
-      progress.Advance(range.size());
-    });
+                        for (size_t t = range.begin(); t != range.end(); ++t) {
+                          (*fits)[t] = FitTexel(atlas.positions[t], atlas.normals[t],
+                                                samples.Begin(t), samples.CountAt(t), photos,
+                                                flash_intensity, prior_of(t), options);
+                        }
+                        progress.Advance(range.size());
+                      });
     progress.Done();
   };
   std::vector<TexelFit> fits(atlas.Count());
   fit_pass("texels fitted (pass 1: per texel)", base_prior, &fits);
   if (options.neighbourhood_radius > 0) {
     const std::vector<TexelFit> first = fits;
-    fit_pass("texels fitted (pass 2: neighbourhood prior)", [&](size_t t) {
-      return NeighbourhoodPrior(atlas, first, t, options, base_prior(t));
-    }, &fits);
+    fit_pass(
+        "texels fitted (pass 2: neighbourhood prior)",
+        [&](size_t t) { return NeighbourhoodPrior(atlas, first, t, options, base_prior(t)); },
+        &fits);
   }
 
   MaterialMaps maps;

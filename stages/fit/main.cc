@@ -24,73 +24,107 @@ bool MeshWasImported(const relume::fs::path& ws) {
 int main(int argc, char** argv) {
   std::string shoot_dir, workspace;
   relume::FitOptions options;
-  bool force = false, no_smith = false;
+  bool force = false, no_smith = false, no_metal = false;
   std::string normals = "auto";
-  return relume::StageMain("fit", argc, argv, [&](CLI::App& app) {
-    app.add_option("shoot", shoot_dir, "Shoot folder")->required();
-    app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
-    app.add_option("--iterations", options.max_iterations, "LM iterations per texel")
-        ->capture_default_str();
-    app.add_option("--min-samples", options.min_samples, "Samples needed to fit a texel")
-        ->capture_default_str();
-    app.add_flag("--no-smith", no_smith, "Leave Smith shadowing-masking out of the model");
-    app.add_option("--normals", normals,
-                   "refine (fit a correction per texel), keep (the mesh's), or auto: refine a "
-                   "mesh built from the photos, keep an imported one")
-        ->check(CLI::IsMember({"auto", "refine", "keep"}))
-        ->capture_default_str();
-    app.add_option("--normal-prior", options.normal_prior_sigma,
-                   "Width of the prior that keeps a refined normal near the mesh's (tangent "
-                   "offset; 0.15 is about 8.5 degrees)")
-        ->capture_default_str();
-    app.add_option("--neighbourhood-normal-prior", options.neighbourhood_normal_sigma,
-                   "Second pass: width of the prior towards the neighbours' mean normal")
-        ->capture_default_str();
-    app.add_flag("--force", force, "Rerun even when up to date");
-  }, [&] {
-    const relume::fs::path ws(workspace);
-    options.smith_g = !no_smith;
-    options.refine_normals = normals == "refine" || (normals == "auto" && !MeshWasImported(ws));
-    options.Check();
-    const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
-    const relume::Json params = {{"iterations", options.max_iterations},
-                                 {"min_samples", options.min_samples},
-                                 {"smith_g", options.smith_g},
-                                 {"normals", normals},
-                                 {"refine_normals", options.refine_normals},
-                                 {"normal_prior_sigma", options.normal_prior_sigma},
-                                 {"neighbourhood_normal_sigma",
-                                  options.neighbourhood_normal_sigma}};
-    relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
-    if (!force && run.UpToDate()) {
-      spdlog::info("fit is up to date; skipping (use --force to rerun)");
-      return;
-    }
-    const relume::FlashCalibration flash = relume::ReadFlashCalibration(shoot_json);
-    const relume::CameraSet cameras = relume::ReadCamerasJson(ws / "separate" / "cameras.json");
-    const relume::TexelAtlas atlas = relume::ReadAtlas(ws / "separate" / "atlas.bin");
-    const relume::SampleStack samples = relume::ReadSampleStack(
-        ws / "separate" / "samples.bin", atlas.Count(), uint32_t(cameras.cameras.size()));
-    const relume::Image diffuse =
-        relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
-    relume::FitSummary summary;
-    const relume::MaterialMaps maps =
-        relume::FitMaterials(atlas, samples, relume::PhotoGeometries(cameras, flash),
-                             flash.intensity, diffuse, options, &summary);
-    spdlog::info("{} of {} texels fitted in {:.1f} s ({:.0f} texels/s), mean relative RMS {:.3f}",
-                 summary.fitted, summary.texels, summary.seconds,
-                 summary.texels / std::max(summary.seconds, 1e-9), summary.mean_rms_error);
-    const relume::fs::path maps_dir = run.Output() / "maps";
-    relume::fs::create_directories(maps_dir);
-    relume::WriteImage(maps_dir / "diffuse_albedo.exr", maps.diffuse_albedo, true);
-    relume::WriteImage(maps_dir / "specular_f0.exr", maps.specular_f0, true);
-    relume::WriteImage(maps_dir / "ggx_alpha.exr", maps.ggx_alpha, true);
-    relume::WriteImage(maps_dir / "normal.exr", maps.normal, true);
-    relume::WriteImage(maps_dir / "fit_error.exr", maps.fit_error, true);
-    relume::WriteImage(maps_dir / "confidence.exr", maps.confidence, true);
-    // No timing here: the summary enters the bundle's manifest, which must be bit-identical
-    // for the same inputs (the record's "seconds" has the time).
-    run.Commit({{"texels", summary.texels}, {"fitted", summary.fitted},
-                {"mean_rms_error", summary.mean_rms_error}});
-  });
+  return relume::StageMain(
+      "fit", argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("shoot", shoot_dir, "Shoot folder")->required();
+        app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
+        app.add_option("--iterations", options.max_iterations, "LM iterations per texel")
+            ->capture_default_str();
+        app.add_option("--min-samples", options.min_samples, "Samples needed to fit a texel")
+            ->capture_default_str();
+        app.add_flag("--no-smith", no_smith, "Leave Smith shadowing-masking out of the model");
+        app.add_option("--normals", normals,
+                       "refine (fit a correction per texel), keep (the mesh's), or auto: refine a "
+                       "mesh built from the photos, keep an imported one")
+            ->check(CLI::IsMember({"auto", "refine", "keep"}))
+            ->capture_default_str();
+        app.add_option("--normal-prior", options.normal_prior_sigma,
+                       "Width of the prior that keeps a refined normal near the mesh's (tangent "
+                       "offset; 0.15 is about 8.5 degrees)")
+            ->capture_default_str();
+        app.add_option("--neighbourhood-normal-prior", options.neighbourhood_normal_sigma,
+                       "Second pass: width of the prior towards the neighbours' mean normal")
+            ->capture_default_str();
+        app.add_option("--neighbourhood-radius", options.neighbourhood_radius,
+                       "Second pass: texels each side whose median F0 and alpha become the prior "
+                       "(0: no second pass)")
+            ->capture_default_str();
+        app.add_option("--neighbourhood-alpha-prior", options.neighbourhood_log_alpha_sigma,
+                       "Second pass: width of the prior towards the neighbours' median log alpha")
+            ->capture_default_str();
+        app.add_option("--robust-scale", options.robust_scale,
+                       "Residuals beyond this many noise widths are down-weighted (Cauchy loss)")
+            ->capture_default_str();
+        app.add_option("--view-weight-exponent", options.view_weight_exponent,
+                       "Samples weigh (n.v)^exponent, so grazing views count less")
+            ->capture_default_str();
+        app.add_flag("--no-metal-hypothesis", no_metal,
+                     "Fit every texel as a dielectric (no metal refit of diffuse-free texels)");
+        app.add_option("--metal-f0", options.metal_f0,
+                       "Metal hypothesis: prior F0 of the strongest channel")
+            ->capture_default_str();
+        app.add_option("--metal-max-diffuse", options.metal_max_diffuse,
+                       "Metal hypothesis: tried where the fitted diffuse albedo stays below this")
+            ->capture_default_str();
+        app.add_flag("--force", force, "Rerun even when up to date");
+      },
+      [&] {
+        const relume::fs::path ws(workspace);
+        options.smith_g = !no_smith;
+        options.metal_hypothesis = !no_metal;
+        options.refine_normals = normals == "refine" || (normals == "auto" && !MeshWasImported(ws));
+        options.Check();
+        const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
+        const relume::Json params = {
+            {"iterations", options.max_iterations},
+            {"min_samples", options.min_samples},
+            {"smith_g", options.smith_g},
+            {"normals", normals},
+            {"refine_normals", options.refine_normals},
+            {"normal_prior_sigma", options.normal_prior_sigma},
+            {"neighbourhood_normal_sigma", options.neighbourhood_normal_sigma},
+            {"neighbourhood_radius", options.neighbourhood_radius},
+            {"neighbourhood_log_alpha_sigma", options.neighbourhood_log_alpha_sigma},
+            {"robust_scale", options.robust_scale},
+            {"view_weight_exponent", options.view_weight_exponent},
+            {"metal_hypothesis", options.metal_hypothesis},
+            {"metal_f0", options.metal_f0},
+            {"metal_max_diffuse", options.metal_max_diffuse}};
+        relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
+        if (!force && run.UpToDate()) {
+          spdlog::info("fit is up to date; skipping (use --force to rerun)");
+          return;
+        }
+        const relume::FlashCalibration flash = relume::ReadFlashCalibration(shoot_json);
+        const relume::CameraSet cameras = relume::ReadCamerasJson(ws / "separate" / "cameras.json");
+        const relume::TexelAtlas atlas = relume::ReadAtlas(ws / "separate" / "atlas.bin");
+        const relume::SampleStack samples = relume::ReadSampleStack(
+            ws / "separate" / "samples.bin", atlas.Count(), uint32_t(cameras.cameras.size()));
+        const relume::Image diffuse =
+            relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
+        relume::FitSummary summary;
+        const relume::MaterialMaps maps =
+            relume::FitMaterials(atlas, samples, relume::PhotoGeometries(cameras, flash),
+                                 flash.intensity, diffuse, options, &summary);
+        spdlog::info(
+            "{} of {} texels fitted in {:.1f} s ({:.0f} texels/s), mean relative RMS {:.3f}",
+            summary.fitted, summary.texels, summary.seconds,
+            summary.texels / std::max(summary.seconds, 1e-9), summary.mean_rms_error);
+        const relume::fs::path maps_dir = run.Output() / "maps";
+        relume::fs::create_directories(maps_dir);
+        relume::WriteImage(maps_dir / "diffuse_albedo.exr", maps.diffuse_albedo, true);
+        relume::WriteImage(maps_dir / "specular_f0.exr", maps.specular_f0, true);
+        relume::WriteImage(maps_dir / "ggx_alpha.exr", maps.ggx_alpha, true);
+        relume::WriteImage(maps_dir / "normal.exr", maps.normal, true);
+        relume::WriteImage(maps_dir / "fit_error.exr", maps.fit_error, true);
+        relume::WriteImage(maps_dir / "confidence.exr", maps.confidence, true);
+        // No timing here: the summary enters the bundle's manifest, which must be bit-identical
+        // for the same inputs (the record's "seconds" has the time).
+        run.Commit({{"texels", summary.texels},
+                    {"fitted", summary.fitted},
+                    {"mean_rms_error", summary.mean_rms_error}});
+      });
 }

@@ -29,8 +29,8 @@ glm::vec3 ModelRadiance(const glm::vec3& x, const glm::vec3& n, const PhotoGeome
   const glm::vec3 v = glm::normalize(photo.center - x);
   const glm::vec3 h = glm::normalize(l + v);
   const float nl = glm::dot(n, l), nv = glm::dot(n, v), nh = glm::dot(n, h);
-  const float lobe = GgxD(nh, m.alpha) * GgxSmithG1(nl, m.alpha) * GgxSmithG1(nv, m.alpha) /
-                     (4.0f * nl * nv);
+  const float lobe =
+      GgxD(nh, m.alpha) * GgxSmithG1(nl, m.alpha) * GgxSmithG1(nv, m.alpha) / (4.0f * nl * nv);
   return float(kFlash) * nl / r2 * (m.diffuse_albedo / float(kPi) + m.specular_f0 * lobe);
 }
 
@@ -46,8 +46,8 @@ Synthetic MakeTexel(const Material& m, int count, glm::vec3 normal = {0, 0, 1}) 
     const float theta = glm::radians(70.0f) * (float(i) + 0.5f) / float(count);
     const float phi = 2.39996323f * float(i);  // golden angle
     const float dist = 0.5f + 0.3f * float((i * 7) % count) / float(count);
-    const glm::vec3 dir = std::sin(theta) * (std::cos(phi) * t + std::sin(phi) * b) +
-                          std::cos(theta) * s.n;
+    const glm::vec3 dir =
+        std::sin(theta) * (std::cos(phi) * t + std::sin(phi) * b) + std::cos(theta) * s.n;
     PhotoGeometry photo;
     photo.center = s.x + dist * dir;
     // "Up" in the camera frame: perpendicular to the view direction.
@@ -107,6 +107,61 @@ TEST(FitTexel, RecoversMetal) {
   const Synthetic s = MakeTexel(truth, 64, glm::vec3(0.2f, -0.1f, 1.0f));
   const TexelFit fit = Fit(s, glm::vec3(0.03f));
   ExpectRecovered(truth, fit);
+}
+
+// The camera clips: every reading is at most 1, and a clipped one is only a lower bound.
+Synthetic Clip(Synthetic s) {
+  for (Observation& o : s.obs) {
+    const float peak = std::max({o.radiance.x, o.radiance.y, o.radiance.z});
+    if (peak >= 1.0f) {
+      o.radiance = glm::min(o.radiance, glm::vec3(1.0f));
+      o.saturated = 1;
+    }
+  }
+  return s;
+}
+
+// Polished metal under a flash: the highlight clips in every photo near the normal, so only
+// the lobe's tails are measured, where D ~ alpha^2 / sin^4 fixes F0 alpha^2 alone. The
+// dielectric prior then picks a dim, wide lobe; the metal hypothesis keeps the hue the data
+// show and the reflectance of a metal, and with it alpha.
+TEST(FitTexel, ClippedMetalTakesTheMetalHypothesis) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.0f);
+  truth.specular_f0 = {0.92f, 0.72f, 0.5f};
+  truth.alpha = 0.12f;
+  const Synthetic s = Clip(MakeTexel(truth, 64));
+  int clipped = 0;
+  for (const Observation& o : s.obs) clipped += int(o.saturated);
+  ASSERT_GE(clipped, 3);
+  const TexelFit metal = Fit(s, glm::vec3(0.0f));
+  FitOptions dielectric_only;
+  dielectric_only.metal_hypothesis = false;
+  const TexelFit dielectric = Fit(s, glm::vec3(0.0f), dielectric_only);
+  auto f0_error = [&](const TexelFit& fit) {
+    return glm::length(fit.material.specular_f0 - truth.specular_f0) /
+           glm::length(truth.specular_f0);
+  };
+  EXPECT_LT(f0_error(metal), 0.08f);
+  EXPECT_GT(f0_error(dielectric), 2 * f0_error(metal));
+  EXPECT_NEAR(metal.material.alpha, truth.alpha, 0.1f * truth.alpha);
+  EXPECT_LT(glm::length(metal.material.diffuse_albedo), 0.01f);
+  // The hue comes from the data, not from the prior.
+  EXPECT_NEAR(metal.material.specular_f0.z / metal.material.specular_f0.x,
+              truth.specular_f0.z / truth.specular_f0.x, 0.03f);
+}
+
+// A black glossy dielectric has little diffuse too, but its unclipped highlight pins F0 near
+// 0.04: the metal hypothesis must not win there.
+TEST(FitTexel, DarkDielectricStaysDielectric) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.02f);
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.1f;
+  const Synthetic s = Clip(MakeTexel(truth, 64));
+  const TexelFit fit = Fit(s, truth.diffuse_albedo);
+  EXPECT_NEAR(fit.material.specular_f0.x, 0.04f, 0.006f);
+  EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.1f * truth.alpha);
 }
 
 TEST(FitTexel, TiltedNormalDielectric) {
@@ -175,8 +230,8 @@ TEST(FitTexel, ConfidenceGrowsWithSamples) {
   truth.diffuse_albedo = glm::vec3(0.5f);
   const Synthetic s = MakeTexel(truth, 64);
   FitOptions options;
-  const TexelFit few = FitTexel(s.x, s.n, s.obs.data(), 4, s.photos, kFlash, glm::vec3(0.5f),
-                                options);
+  const TexelFit few =
+      FitTexel(s.x, s.n, s.obs.data(), 4, s.photos, kFlash, glm::vec3(0.5f), options);
   const TexelFit many = Fit(s, glm::vec3(0.5f), options);
   EXPECT_GT(few.confidence, 0.0f);
   EXPECT_LT(few.confidence, many.confidence);
@@ -193,6 +248,12 @@ TEST(FitOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.min_alpha = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.metal_f0 = 1.5f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.robust_scale = 0.0f;
   EXPECT_THROW(o.Check(), Error);
 }
 
