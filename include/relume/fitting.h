@@ -80,7 +80,10 @@ struct TexelFit {
   Material material;
   glm::vec3 normal{0.0f, 0.0f, 1.0f};  // the refined normal (the mesh's without refinement)
   float rms_error = 0;                 // RMS of residuals relative to the measured radiance scale
-  float confidence = 0;                // 0..1
+  // 0..1: the sample count's share times how much of the specular peak they saw (floor 0.1);
+  // 0 only where the texel kept its prior.
+  float confidence = 0;
+  float lobe_coverage = 0;  // 1: a halfway vector within tan = alpha of the normal; 0: tail only
   int samples = 0;
 };
 

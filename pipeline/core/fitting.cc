@@ -223,6 +223,19 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
   return cost;
 }
 
+// How much of the specular peak the samples saw: 1 when a halfway vector lies within
+// tan(theta_h) <= alpha of the normal (where D is still a quarter of its peak), falling to 0 at
+// 3 alpha (a hundredth): beyond it only the lobe's tail was measured, which fixes F0 alpha^2
+// but neither alone.
+float LobeCoverage(const std::vector<FitSample>& samples, float alpha) {
+  float min_tan = std::numeric_limits<float>::max();
+  for (const FitSample& s : samples) {
+    const float c = std::max(s.n_dot_h, 1e-3f);
+    min_tan = std::min(min_tan, std::sqrt(std::max(0.0f, 1.0f - c * c)) / c);
+  }
+  return std::clamp((3.0f - min_tan / alpha) / 2.0f, 0.0f, 1.0f);
+}
+
 }  // namespace
 
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
@@ -347,7 +360,9 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   }
   const double n_values = 3.0 * samples.size();
   fit.rms_error = float(std::sqrt(sum_sq / n_values) / std::max(sum_signal / n_values, 1e-4));
-  fit.confidence = std::min(1.0f, float(samples.size()) / (3.0f * options.min_samples));
+  fit.lobe_coverage = LobeCoverage(samples, m.alpha);
+  fit.confidence = std::min(1.0f, float(samples.size()) / (3.0f * options.min_samples)) *
+                   (0.1f + 0.9f * fit.lobe_coverage);
   return fit;
 }
 
@@ -360,16 +375,25 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
   const int res = atlas.resolution, r = options.neighbourhood_radius;
   const uint32_t texel = atlas.texel_of_index[t];
   const int cx = int(texel % res), cy = int(texel / res);
-  std::vector<float> channel[4];
+  // F0 and alpha from the neighbours whose samples reached the specular peak, where at least
+  // three did; otherwise from every fitted neighbour.
+  std::vector<float> channel[4], seen[4];
   glm::vec3 normal_sum(0.0f);
   for (int y = cy - r; y <= cy + r; ++y) {
     for (int x = cx - r; x <= cx + r; ++x) {
       const int k = atlas.Lookup(x, y);
       if (k < 0 || fits[k].confidence <= 0) continue;
-      for (int c = 0; c < 3; ++c) channel[c].push_back(fits[k].material.specular_f0[c]);
-      channel[3].push_back(std::log(fits[k].material.alpha));
-      normal_sum += fits[k].normal;
+      const TexelFit& fit = fits[k];
+      for (auto* values : {channel, fit.lobe_coverage >= 0.5f ? seen : nullptr}) {
+        if (!values) continue;
+        for (int c = 0; c < 3; ++c) values[c].push_back(fit.material.specular_f0[c]);
+        values[3].push_back(std::log(fit.material.alpha));
+      }
+      normal_sum += fit.normal;
     }
+  }
+  if (seen[3].size() >= 3) {
+    for (int c = 0; c < 4; ++c) channel[c].swap(seen[c]);
   }
   TexelPrior prior = base;
   if (channel[3].size() < 3) return prior;

@@ -66,7 +66,8 @@ report::Section FitSection(const ReportContext& ctx, Json* json) {
       {"ggx_alpha.exr", "Roughness (GGX alpha)", "alpha", 0, 1, MapView::kRamp},
       {"normal.exr", "Normal (world, 0.5 + 0.5 n)", "n.z", -1, 1, MapView::kNormal},
       {"fit_error.exr", "Fit error (RMS relative residual)", "error", 0, 0, MapView::kRamp},
-      {"confidence.exr", "Confidence", "confidence", 0, 1, MapView::kRamp}};
+      {"confidence.exr", "Confidence (samples x specular peak seen)", "confidence", 0, 1,
+       MapView::kRamp}};
   Json maps_json = Json::object();
   std::string figures, plots;
   for (const MapView& view : views) {

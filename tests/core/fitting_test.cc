@@ -238,6 +238,26 @@ TEST(FitTexel, ConfidenceGrowsWithSamples) {
   EXPECT_EQ(many.confidence, 1.0f);
 }
 
+// Photos only from 44 degrees off the normal and beyond: the flash's halfway vectors stay
+// 22 degrees from it, over three alphas out, so the samples saw the lobe's tail only, and the
+// confidence map says so.
+TEST(FitTexel, ConfidenceSaysWhenThePeakWasNotSeen) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.5f);
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.1f;
+  const Synthetic s = MakeTexel(truth, 64);
+  const TexelFit all = Fit(s, truth.diffuse_albedo);
+  EXPECT_EQ(all.lobe_coverage, 1.0f);
+  EXPECT_EQ(all.confidence, 1.0f);
+  const TexelFit tail = FitTexel(s.x, s.n, s.obs.data() + 40, s.obs.size() - 40, s.photos, kFlash,
+                                 truth.diffuse_albedo, FitOptions());
+  EXPECT_EQ(tail.samples, 24);
+  EXPECT_LT(tail.lobe_coverage, 0.1f);
+  EXPECT_GT(tail.confidence, 0.0f);
+  EXPECT_LT(tail.confidence, 0.2f);
+}
+
 TEST(FitOptions, Check) {
   FitOptions o;
   o.Check();
