@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <type_traits>
 
 #include <ceres/tiny_solver.h>
 #include <ceres/tiny_solver_autodiff_function.h>
@@ -106,6 +107,30 @@ struct TexelCost {
 
   int NumResiduals() const { return int(samples->size()) * 3 + kPriorResiduals; }
 
+  // With the normal fixed the lobe depends on log alpha alone: differentiate it in one
+  // dimension and place the derivative in the full jet (the fit's hot loop; a 7-wide jet
+  // through D and G costs several times more).
+  double Lobe(const FitSample& s, double alpha) const {
+    double lobe = GgxD(double(s.n_dot_h), alpha) / (4.0 * s.n_dot_l * s.n_dot_v);
+    if (smith_g)
+      lobe *= GgxSmithG1(double(s.n_dot_l), alpha) * GgxSmithG1(double(s.n_dot_v), alpha);
+    return lobe;
+  }
+  template <typename T>
+  T LobeOfLogAlpha(const FitSample& s, const T& log_alpha) const {
+    if constexpr (std::is_same_v<T, double>) {
+      return Lobe(s, std::exp(log_alpha));
+    } else {
+      using Jet1 = ceres::Jet<double, 1>;
+      const Jet1 a = ceres::exp(Jet1(log_alpha.a, 0));
+      Jet1 lobe = GgxD(Jet1(s.n_dot_h), a) / (Jet1(4.0 * s.n_dot_l * s.n_dot_v));
+      if (smith_g) lobe *= GgxSmithG1(Jet1(s.n_dot_l), a) * GgxSmithG1(Jet1(s.n_dot_v), a);
+      T out(lobe.a);
+      out.v = log_alpha.v * lobe.v[0];  // chain rule through log alpha's own jet
+      return out;
+    }
+  }
+
   template <typename T>
   bool operator()(const T* p, T* residuals) const {
     using std::exp;
@@ -133,8 +158,13 @@ struct TexelCost {
         n_dot_h = cosine(s.h, T(0));
         irradiance = T(s.e_over_r2) * n_dot_l;
       }
-      T lobe = GgxD(n_dot_h, alpha) / (T(4) * n_dot_l * n_dot_v);
-      if (smith_g) lobe *= GgxSmithG1(n_dot_l, alpha) * GgxSmithG1(n_dot_v, alpha);
+      T lobe;
+      if constexpr (kRefineNormal) {
+        lobe = GgxD(n_dot_h, alpha) / (T(4) * n_dot_l * n_dot_v);
+        if (smith_g) lobe *= GgxSmithG1(n_dot_l, alpha) * GgxSmithG1(n_dot_v, alpha);
+      } else {
+        lobe = LobeOfLogAlpha(s, p[6]);
+      }
       for (int c = 0; c < 3; ++c) {
         const T predicted = irradiance * (p[c] / T(kPi) + p[3 + c] * lobe);
         residuals[3 * i + c] =
@@ -191,10 +221,14 @@ float Lobe(const FitSample& s, float alpha, bool smith_g) {
 // starting alpha from a coarse grid (prior included) so LM starts in the right basin.
 double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, float alpha,
                 bool smith_g, glm::vec3* f0) {
+  thread_local std::vector<float> lobes;
+  lobes.resize(samples.size());
   glm::dvec3 num(0.0), den(0.0);
-  for (const FitSample& s : samples) {
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const FitSample& s = samples[i];
+    lobes[i] = Lobe(s, alpha, smith_g);
     if (s.censored) continue;
-    const double a = s.irradiance * Lobe(s, alpha, smith_g) * s.weight;
+    const double a = s.irradiance * lobes[i] * s.weight;
     for (int c = 0; c < 3; ++c) {
       const double b = (s.radiance[c] - s.irradiance * prior.diffuse[c] / kPi) * s.weight;
       num[c] += a * b;
@@ -206,11 +240,11 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
     (*f0)[c] = float(std::max(0.0, (num[c] + f0_weight * prior.f0[c]) / (den[c] + f0_weight)));
   }
   double cost = 0;
-  for (const FitSample& s : samples) {
-    const float lobe = Lobe(s, alpha, smith_g);
+  for (size_t i = 0; i < samples.size(); ++i) {
+    const FitSample& s = samples[i];
     for (int c = 0; c < 3; ++c) {
       const double r =
-          Residual(double(s.irradiance * (prior.diffuse[c] / kPi + (*f0)[c] * lobe)), s, c);
+          Residual(double(s.irradiance * (prior.diffuse[c] / kPi + (*f0)[c] * lobes[i])), s, c);
       cost += r * r;
     }
   }
@@ -260,6 +294,7 @@ TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options) 
 TexelPrior MetalPrior(const TexelPrior& base, const glm::vec3& f0_colour,
                       const FitOptions& options) {
   TexelPrior prior = base;
+  prior.has_start = false;  // a metal's lobe is far from the dielectric fit's: search for it
   prior.diffuse = glm::vec3(0.0f);
   prior.diffuse_sigma = options.metal_diffuse_sigma;
   const float peak = std::max({f0_colour.x, f0_colour.y, f0_colour.z, 1e-3f});
@@ -299,20 +334,26 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
   auto solve = [&](const TexelPrior& hypothesis, double* cost) {
     float best_alpha = std::exp(hypothesis.log_alpha);
-    glm::vec3 best_f0 = hypothesis.f0;
-    double best_cost = std::numeric_limits<double>::max();
-    for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
-      glm::vec3 f0;
-      const double c = GridCost(samples, hypothesis, alpha, options.smith_g, &f0);
-      if (c < best_cost) {
-        best_cost = c;
-        best_alpha = alpha;
-        best_f0 = f0;
+    glm::vec3 best_f0 = hypothesis.f0, start_diffuse = hypothesis.diffuse;
+    if (hypothesis.has_start) {
+      best_alpha = hypothesis.start.alpha;
+      best_f0 = hypothesis.start.specular_f0;
+      start_diffuse = hypothesis.start.diffuse_albedo;
+    } else {
+      double best_cost = std::numeric_limits<double>::max();
+      for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
+        glm::vec3 f0;
+        const double c = GridCost(samples, hypothesis, alpha, options.smith_g, &f0);
+        if (c < best_cost) {
+          best_cost = c;
+          best_alpha = alpha;
+          best_f0 = f0;
+        }
       }
     }
     Eigen::Matrix<double, 7, 1> start;
-    start << hypothesis.diffuse.x, hypothesis.diffuse.y, hypothesis.diffuse.z, best_f0.x, best_f0.y,
-        best_f0.z, std::log(best_alpha);
+    start << start_diffuse.x, start_diffuse.y, start_diffuse.z, best_f0.x, best_f0.y, best_f0.z,
+        std::log(best_alpha);
     Eigen::Matrix<double, 9, 1> p =
         options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
                                : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
@@ -396,6 +437,11 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
     for (int c = 0; c < 4; ++c) channel[c].swap(seen[c]);
   }
   TexelPrior prior = base;
+  // LM restarts from the first pass's result: the neighbourhood only nudges it.
+  if (fits[t].confidence > 0) {
+    prior.has_start = true;
+    prior.start = fits[t].material;
+  }
   if (channel[3].size() < 3) return prior;
   if (options.refine_normals && glm::length(normal_sum) > 1e-6f) {
     prior.normal = glm::normalize(normal_sum);
