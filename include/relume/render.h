@@ -1,5 +1,6 @@
 // The CPU relighting renderer over a bundle: `ibr`, the paper's image-based method (METHOD
-// §4–5), and `fitted`, analytic shading of the fitted maps with Embree shadow rays.
+// §4–5), and `fitted`, analytic shading of the fitted maps with Embree shadow rays; either
+// with global illumination (the fitted materials path traced) when `bounces` > 0.
 #pragma once
 
 #include <cstdint>
@@ -21,12 +22,13 @@ const char* RenderMethodName(RenderMethod method);
 
 struct RenderOptions {
   RenderMethod method = RenderMethod::kIbr;
-  int pixel_samples = 16;        // jittered camera rays per pixel (anti-aliasing)
-  int environment_samples = 256; // per pixel: specular light samples (environment, area)
-  int irradiance_samples = 512;  // per texel: visibility rays of the cached diffuse term
+  int pixel_samples = 16;         // jittered camera rays per pixel (anti-aliasing)
+  int environment_samples = 256;  // per pixel: specular light samples (environment, area)
+  int irradiance_samples = 512;   // per texel: visibility rays of the cached diffuse term
   bool shadows = true;
-  float ibr_exponent = 16.0f;    // alpha_w of the halfway-vector weight (METHOD §4)
-  bool background = true;        // environment visible behind the object
+  float ibr_exponent = 16.0f;  // alpha_w of the halfway-vector weight (METHOD §4)
+  bool background = true;      // environment visible behind the object
+  int bounces = 0;             // indirect reflections off the object (path tracing; 0: direct only)
   BrdfTerms terms;
   uint64_t seed = 1;
 

@@ -16,6 +16,10 @@ void RenderFlags::Declare(CLI::App& app) {
   app.add_option("--ibr-exponent", options.ibr_exponent, "Halfway-vector blending exponent")
       ->capture_default_str();
   app.add_option("--seed", options.seed, "Random seed")->capture_default_str();
+  app.add_option("--bounces", options.bounces,
+                 "Global illumination: reflections off the object path traced with the fitted "
+                 "materials (0: direct light only)")
+      ->capture_default_str();
   app.add_flag("--no-shadows", no_shadows, "Leave out shadow rays");
   app.add_flag("--fresnel", options.terms.fresnel, "Schlick Fresnel in the fitted model");
 }
@@ -30,11 +34,15 @@ RenderOptions RenderFlags::Resolve() const {
 
 Json RenderFlags::ToJson() const {
   const RenderOptions o = Resolve();
-  return {{"method", method},           {"pixel_samples", o.pixel_samples},
+  return {{"method", method},
+          {"pixel_samples", o.pixel_samples},
           {"env_samples", o.environment_samples},
-          {"irradiance_samples", o.irradiance_samples}, {"ibr_exponent", o.ibr_exponent},
-          {"shadows", o.shadows},       {"fresnel", o.terms.fresnel},
-          {"seed", o.seed}};
+          {"irradiance_samples", o.irradiance_samples},
+          {"ibr_exponent", o.ibr_exponent},
+          {"shadows", o.shadows},
+          {"fresnel", o.terms.fresnel},
+          {"seed", o.seed},
+          {"bounces", o.bounces}};
 }
 
 void WriteRendering(const std::filesystem::path& dir, const std::string& stem, const Image& rgba) {

@@ -1,5 +1,6 @@
 #include "relume/render.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -34,6 +35,7 @@ void RenderOptions::Check() const {
     Fail("--env-samples must be in [1, 65536]");
   }
   if (!(ibr_exponent > 0 && ibr_exponent < 10000)) Fail("--ibr-exponent must be positive");
+  if (bounces < 0 || bounces > 16) Fail("--bounces must be in [0, 16]");
 }
 
 namespace {
@@ -122,7 +124,8 @@ struct Renderer::Impl {
     }
     for (size_t t = 0; t < fitted_normals.size(); ++t) {
       const uint32_t texel = b.atlas.texel_of_index[t];
-      const glm::vec3 n = map.Rgb(int(texel % uint32_t(map.width)), int(texel / uint32_t(map.width)));
+      const glm::vec3 n =
+          map.Rgb(int(texel % uint32_t(map.width)), int(texel / uint32_t(map.width)));
       const float len = glm::length(n);
       if (!(std::isfinite(len) && len > 0.5f)) continue;
       fitted_normals[t] = n / len;
@@ -212,7 +215,8 @@ struct Renderer::Impl {
   // Smooth, bright specular lobes (polished metal) reflect small bright parts of the scene
   // sharply and need many more light samples than rough dielectrics to converge: up to 8x.
   static int SpecularSampleCount(const Material& spec, int samples) {
-    const float strength = std::clamp((glm::dot(spec.specular_f0, kLuminance) - 0.04f) / 0.5f, 0.0f, 1.0f);
+    const float strength =
+        std::clamp((glm::dot(spec.specular_f0, kLuminance) - 0.04f) / 0.5f, 0.0f, 1.0f);
     const float smoothness = std::clamp(1.0f - spec.alpha / 0.5f, 0.0f, 1.0f);
     return int(float(samples) * (1.0f + 7.0f * strength * smoothness));
   }
@@ -277,8 +281,7 @@ struct Renderer::Impl {
       const float p_brdf = GgxReflectionPdf(s.n, s.v, l, spec.alpha);
       const float pdf = from_light ? light.pdf : p_brdf;
       if (pdf <= 0) continue;
-      if (o.shadows &&
-          scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, light.t_max)) {
+      if (o.shadows && scene.Occluded(s.x + s.n * scene.Epsilon() * 4.0f, l, 0.0f, light.t_max)) {
         continue;
       }
       sum += EvalBrdf(spec, s.n, l, s.v, o.terms) * light.radiance * cos_l / (light.pdf + p_brdf);
@@ -289,63 +292,67 @@ struct Renderer::Impl {
   glm::vec3 ShadeArea(const SurfacePoint& s, const TexelFootprint& fp, const Light& light,
                       const IrradianceCache& cache, int samples, LightSamplers* seq,
                       const RenderOptions& o) const {
-    const glm::vec3 diffuse =
-        s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
+    const glm::vec3 diffuse = s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
     if (o.method == RenderMethod::kIbr) {
       // METHOD §6: the light as a radiance function of direction, weight 1 on the light and a
       // smooth fall-off just outside its edges so photos do not switch off abruptly.
       return diffuse + ReflectedSamples(s, fp, [&](const glm::vec3& l) {
-        float t, edge;
-        if (!HitRectangle(light, s.x, l, &t, &edge)) return glm::vec3(0.0f);
-        const float outside = std::max(0.0f, edge - 1.0f);
-        return glm::vec3(float(light.radiance) * std::exp(-outside * outside * 8.0f));
-      });
+               float t, edge;
+               if (!HitRectangle(light, s.x, l, &t, &edge)) return glm::vec3(0.0f);
+               const float outside = std::max(0.0f, edge - 1.0f);
+               return glm::vec3(float(light.radiance) * std::exp(-outside * outside * 8.0f));
+             });
     }
     // Fitted specular: the rectangle's radiance where a sampled direction meets it.
     const glm::vec3 ln(light.normal);
     const float area = float(light.size.x * light.size.y);
-    return diffuse + SampledSpecular(s, samples, seq, o,
-        [&](glm::vec2 r) {
-          const glm::vec3 p = glm::vec3(light.center) +
-                              (r.x - 0.5f) * float(light.size.x) * glm::vec3(light.u_axis) +
-                              (r.y - 0.5f) * float(light.size.y) * glm::cross(ln, glm::vec3(light.u_axis));
-          return glm::normalize(p - s.x);
-        },
-        [&](const glm::vec3& l) {
-          float t, edge;
-          if (!HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) return LightQuery{};
-          // Area density t^2 / (A cos) converted to solid angle.
-          return LightQuery{glm::vec3(float(light.radiance)),
-                            t * t / (area * -glm::dot(ln, l)), t * 0.999f};
-        });
+    return diffuse +
+           SampledSpecular(
+               s, samples, seq, o,
+               [&](glm::vec2 r) {
+                 const glm::vec3 p =
+                     glm::vec3(light.center) +
+                     (r.x - 0.5f) * float(light.size.x) * glm::vec3(light.u_axis) +
+                     (r.y - 0.5f) * float(light.size.y) * glm::cross(ln, glm::vec3(light.u_axis));
+                 return glm::normalize(p - s.x);
+               },
+               [&](const glm::vec3& l) {
+                 float t, edge;
+                 if (!HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) return LightQuery{};
+                 // Area density t^2 / (A cos) converted to solid angle.
+                 return LightQuery{glm::vec3(float(light.radiance)),
+                                   t * t / (area * -glm::dot(ln, l)), t * 0.999f};
+               });
   }
 
   glm::vec3 ShadeEnvironment(const SurfacePoint& s, const TexelFootprint& fp,
-                             const EnvironmentMap& env, const IrradianceCache& cache,
-                             int samples, LightSamplers* seq, const RenderOptions& o) const {
-    const glm::vec3 diffuse =
-        s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
+                             const EnvironmentMap& env, const IrradianceCache& cache, int samples,
+                             LightSamplers* seq, const RenderOptions& o) const {
+    const glm::vec3 diffuse = s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
     if (o.method == RenderMethod::kIbr) {
       // The paper's mip-level rule: filter to about the photos' angular density.
-      const float level = std::ceil(
-          0.5f * std::log2(float(env.Width()) * env.Height() / float(photos.size())));
+      const float level =
+          std::ceil(0.5f * std::log2(float(env.Width()) * env.Height() / float(photos.size())));
       return diffuse +
              ReflectedSamples(s, fp, [&](const glm::vec3& l) { return env.Lookup(l, level); });
     }
     // Fitted specular: the map's luminance as the light's sampling density.
     if (glm::dot(s.material.specular_f0, kLuminance) <= 0) return diffuse;
-    return diffuse + SampledSpecular(s, samples, seq, o,
-        [&](glm::vec2 r) {
-          float pdf;
-          return env.Sample(r.x, r.y, &pdf);
-        },
-        [&](const glm::vec3& l) { return LightQuery{env.Lookup(l, 0.0f), env.Pdf(l), 1e30f}; });
+    return diffuse + SampledSpecular(
+                         s, samples, seq, o,
+                         [&](glm::vec2 r) {
+                           float pdf;
+                           return env.Sample(r.x, r.y, &pdf);
+                         },
+                         [&](const glm::vec3& l) {
+                           return LightQuery{env.Lookup(l, 0.0f), env.Pdf(l), 1e30f};
+                         });
   }
 
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
-    const std::string key = fmt::format("{}/{}/{}/{}/{}", light.name, LightTypeName(light.type),
-                                        o.shadows, o.irradiance_samples,
-                                        RenderMethodName(o.method));
+    const std::string key =
+        fmt::format("{}/{}/{}/{}/{}", light.name, LightTypeName(light.type), o.shadows,
+                    o.irradiance_samples, RenderMethodName(o.method));
     std::lock_guard<std::mutex> lock(cache_mutex);
     auto& cache = caches[key];
     if (!cache) {
@@ -356,10 +363,89 @@ struct Renderer::Impl {
     return *cache;
   }
 
+  // The shading point where a ray of direction `dir` met the mesh.
+  SurfacePoint SurfaceAt(const RayHit& hit, const glm::vec3& dir, const RenderOptions& o,
+                         TexelFootprint* fp) const {
+    const Mesh& mesh = bundle.mesh;
+    SurfacePoint s;
+    s.x = mesh.PositionAt(hit.face, hit.u, hit.v);
+    s.n = mesh.NormalAt(hit.face, hit.u, hit.v);
+    s.v = -dir;
+    s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
+    *fp = Footprint(bundle.atlas, s.texel);
+    if (o.method == RenderMethod::kFitted && refined_normals) s.n = FittedNormal(*fp, s.n);
+    if (glm::dot(s.n, s.v) < 0) {
+      // The shading normal faces away from the viewer at grazing silhouettes: bend it just
+      // enough to face the ray.
+      s.n = glm::normalize(s.n - (glm::dot(s.n, s.v) - 1e-3f) * s.v);
+    }
+    s.material = bundle.maps.Sample(bundle.atlas, s.texel);
+    return s;
+  }
+
+  // Light arriving straight from `light` and leaving s towards s.v.
+  glm::vec3 ShadeDirect(const SurfacePoint& s, const TexelFootprint& fp, const Camera& view,
+                        const Light& light, const IrradianceCache* cache, int samples,
+                        LightSamplers* seq, const RenderOptions& o) const {
+    switch (light.type) {
+      case LightType::kFlash:
+        return ShadePoint(s, fp, glm::vec3(view.FlashPosition(bundle.flash.offset_camera)),
+                          bundle.flash.intensity, o);
+      case LightType::kPoint:
+        return ShadePoint(s, fp, glm::vec3(light.position), light.intensity, o);
+      case LightType::kArea:
+        return ShadeArea(s, fp, light, *cache, samples, seq, o);
+      case LightType::kEnvironment:
+        return ShadeEnvironment(s, fp, *light.environment, *cache, samples, seq, o);
+    }
+    return glm::vec3(0.0f);
+  }
+
+  // A direction from the fitted BRDF at s: cosine-weighted for the diffuse lobe, GGX visible
+  // normals for the specular one, chosen by their share of the reflectance; returns f cos / pdf.
+  glm::vec3 SampleBounce(const SurfacePoint& s, SampleSequence* rng, const BrdfTerms& terms,
+                         glm::vec3* l) const {
+    const float kd = glm::dot(s.material.diffuse_albedo, kLuminance);
+    const float ks = glm::dot(s.material.specular_f0, kLuminance);
+    const float p_spec = kd + ks > 0 ? std::clamp(ks / (kd + ks), 0.05f, 0.95f) : 0.5f;
+    const float u1 = rng->Uniform(), u2 = rng->Uniform();
+    *l = rng->Uniform() < p_spec
+             ? Reflect(s.v, SampleGgxVisibleNormal(s.n, s.v, s.material.alpha, u1, u2))
+             : SampleCosineHemisphere(s.n, u1, u2);
+    const float cos_l = glm::dot(s.n, *l);
+    if (cos_l <= 0) return glm::vec3(0.0f);
+    const float pdf = (1 - p_spec) * cos_l / float(kPi) +
+                      p_spec * GgxReflectionPdf(s.n, s.v, *l, s.material.alpha);
+    if (!(pdf > 0)) return glm::vec3(0.0f);
+    return EvalBrdf(s.material, s.n, *l, s.v, terms) * cos_l / pdf;
+  }
+
+  // Global illumination: light that reached s after `o.bounces` reflections off the object,
+  // by path tracing the fitted materials with next-event estimation at every vertex (a path
+  // that leaves the object adds nothing: the direct term at its last vertex counted the light
+  // it would meet). Beside `ibr`'s direct term, the bounces are the fitted model's.
+  glm::vec3 Indirect(SurfacePoint s, const Camera& view, const Light& light,
+                     const IrradianceCache* cache, int samples, LightSamplers* seq,
+                     SampleSequence* rng, const RenderOptions& fitted) const {
+    glm::vec3 sum(0.0f), throughput(1.0f);
+    for (int bounce = 0; bounce < fitted.bounces; ++bounce) {
+      glm::vec3 l;
+      throughput *= SampleBounce(s, rng, fitted.terms, &l);
+      if (glm::dot(throughput, throughput) <= 0) break;
+      const RayHit hit = scene.Intersect(s.x + s.n * scene.Epsilon() * 4.0f, l);
+      if (!hit.hit) break;
+      TexelFootprint fp;
+      s = SurfaceAt(hit, l, fitted, &fp);
+      sum += throughput * ShadeDirect(s, fp, view, light, cache, samples, seq, fitted);
+    }
+    return sum;
+  }
+
   // Radiance along one camera ray; `alpha` receives 1 on a hit.
   glm::vec3 Trace(const glm::vec3& origin, const glm::vec3& dir, const Camera& view,
-                  const Light& light, const IrradianceCache* cache, const RenderOptions& o,
-                  int env_samples, LightSamplers* seq, float* alpha) const {
+                  const Light& light, const IrradianceCache* cache,
+                  const IrradianceCache* fitted_cache, const RenderOptions& o, int env_samples,
+                  LightSamplers* seq, SampleSequence* rng, float* alpha) const {
     const RayHit hit = scene.Intersect(origin, dir);
     if (!hit.hit) {
       *alpha = 0;
@@ -369,32 +455,16 @@ struct Renderer::Impl {
       return glm::vec3(0.0f);
     }
     *alpha = 1;
-    const Mesh& mesh = bundle.mesh;
-    SurfacePoint s;
-    s.x = mesh.PositionAt(hit.face, hit.u, hit.v);
-    s.n = mesh.NormalAt(hit.face, hit.u, hit.v);
-    s.v = -dir;
-    s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
-    const TexelFootprint fp = Footprint(bundle.atlas, s.texel);
-    if (o.method == RenderMethod::kFitted && refined_normals) s.n = FittedNormal(fp, s.n);
-    if (glm::dot(s.n, s.v) < 0) {
-      // The shading normal faces away from the viewer at grazing silhouettes: bend it just
-      // enough to face the camera.
-      s.n = glm::normalize(s.n - (glm::dot(s.n, s.v) - 1e-3f) * s.v);
+    TexelFootprint fp;
+    const SurfacePoint s = SurfaceAt(hit, dir, o, &fp);
+    glm::vec3 radiance = ShadeDirect(s, fp, view, light, cache, env_samples, seq, o);
+    if (o.bounces > 0) {
+      RenderOptions fitted = o;
+      fitted.method = RenderMethod::kFitted;
+      radiance +=
+          Indirect(s, view, light, fitted_cache, std::max(1, env_samples / 4), seq, rng, fitted);
     }
-    s.material = bundle.maps.Sample(bundle.atlas, s.texel);
-    switch (light.type) {
-      case LightType::kFlash:
-        return ShadePoint(s, fp, glm::vec3(view.FlashPosition(bundle.flash.offset_camera)),
-                          bundle.flash.intensity, o);
-      case LightType::kPoint:
-        return ShadePoint(s, fp, glm::vec3(light.position), light.intensity, o);
-      case LightType::kArea:
-        return ShadeArea(s, fp, light, *cache, env_samples, seq, o);
-      case LightType::kEnvironment:
-        return ShadeEnvironment(s, fp, *light.environment, *cache, env_samples, seq, o);
-    }
-    return glm::vec3(0.0f);
+    return radiance;
   }
 };
 
@@ -411,10 +481,12 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   const int grid = std::max(1, int(std::lround(std::sqrt(double(o.pixel_samples)))));
   const int per_ray = std::max(1, o.environment_samples / (grid * grid));
   const glm::vec3 origin(view.Center());
-  const IrradianceCache* cache =
-      light.type == LightType::kEnvironment || light.type == LightType::kArea
-          ? &impl_->CacheFor(light, o)
-          : nullptr;
+  const bool cached = light.type == LightType::kEnvironment || light.type == LightType::kArea;
+  const IrradianceCache* cache = cached ? &impl_->CacheFor(light, o) : nullptr;
+  RenderOptions fitted = o;
+  fitted.method = RenderMethod::kFitted;
+  const IrradianceCache* fitted_cache =
+      cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr;
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < width; ++x) {
@@ -430,7 +502,8 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
             const float w = grid == 1 ? 1.0f : PixelFilterWeight(dx, dy);
             const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
             float a;
-            color += w * impl_->Trace(origin, dir, view, light, cache, o, per_ray, &seq, &a);
+            color += w * impl_->Trace(origin, dir, view, light, cache, fitted_cache, o, per_ray,
+                                      &seq, &rng, &a);
             alpha += w * a;
             total += w;
           }

@@ -181,6 +181,67 @@ TEST(Render, ConstantEnvironmentOnDiffusePlane) {
   EXPECT_EQ(sky.At(32, 32, 3), 0.0f);
 }
 
+// Global illumination against a quadrature: a diffuse wall (x = 0.3, facing -x, 1 m tall)
+// stands on the plane beside a point light. One bounce adds, at the plane's centre, the light
+// the wall reflects: (rho/pi) \int_wall (rho/pi) E(y) cos_x cos_y / d^2 dA.
+TEST(Render, OneBounceMatchesQuadrature) {
+  Bundle bundle = PlaneBundle(false);
+  const uint32_t base = uint32_t(bundle.mesh.positions.size());
+  const float wall_x = 0.3f;
+  for (const glm::vec3& p : {glm::vec3(wall_x, -1, 0), glm::vec3(wall_x, -1, 1),
+                             glm::vec3(wall_x, 1, 1), glm::vec3(wall_x, 1, 0)}) {
+    bundle.mesh.positions.push_back(p);
+  }
+  const glm::vec2 uv[4] = {{0.82f, 0.82f}, {0.82f, 0.98f}, {0.98f, 0.98f}, {0.98f, 0.82f}};
+  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
+    bundle.mesh.faces.push_back(f + base);
+    for (int k = 0; k < 3; ++k) bundle.mesh.corner_uvs.push_back(uv[f[k]]);
+  }
+  bundle.mesh.ComputeNormals();
+  ASSERT_LT(bundle.mesh.NormalAt(uint32_t(bundle.mesh.faces.size() - 1), 0.3f, 0.3f).x, -0.99f);
+  bundle.atlas = RasterizeAtlas(bundle.mesh, 64);
+  bundle.ibr_samples.offsets.assign(bundle.atlas.Count() + 1, 0);
+  const Renderer renderer(bundle);
+  Light light;
+  light.name = "key";
+  light.type = LightType::kPoint;
+  light.position = {-0.3, 0.0, 0.8};
+  light.intensity = 3.0;
+  const Camera view = DownCamera();
+  const glm::dvec3 x0 = CentreHit(view);
+  const glm::dvec3 q = light.position;
+  // Midpoint quadrature over the wall's lit face.
+  double indirect = 0;
+  const int nu = 400, nv = 200;
+  const double du = 2.0 / nu, dv = 1.0 / nv;
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      const glm::dvec3 y(wall_x, -1.0 + (i + 0.5) * du, (j + 0.5) * dv);
+      const glm::dvec3 to_light = q - y;
+      const double r2 = glm::dot(to_light, to_light);
+      const double e = light.intensity * std::max(0.0, -to_light.x / std::sqrt(r2)) / r2;
+      const glm::dvec3 d = x0 - y;
+      const double d2 = glm::dot(d, d), len = std::sqrt(d2);
+      const double cos_y = -d.x / len, cos_x = -d.z / len;
+      if (cos_y > 0 && cos_x > 0) indirect += kRho / kPi * e * cos_x * cos_y / d2 * du * dv;
+    }
+  }
+  const double direct = PointLightClosedForm(x0, q, light.intensity);
+  const double expected_indirect = kRho / kPi * indirect;
+  ASSERT_GT(expected_indirect, 0.1 * direct);  // the wall's light is a sizeable part
+  RenderOptions o = Options(RenderMethod::kFitted);
+  o.pixel_samples = 64;
+  const double without = CentreMean(renderer.Render(view, light, o), 4).x;
+  EXPECT_NEAR(without, direct, 0.01 * direct);
+  o.bounces = 1;
+  const double with = CentreMean(renderer.Render(view, light, o), 4).x;
+  EXPECT_NEAR(with - without, expected_indirect, 0.08 * expected_indirect);
+  // The bounces are the fitted model's beside ibr's direct term too.
+  o.method = RenderMethod::kIbr;
+  const double ibr = CentreMean(renderer.Render(view, light, o), 4).x;
+  EXPECT_NEAR(ibr - without, expected_indirect, 0.08 * expected_indirect);
+}
+
 TEST(Render, RejectsBadOptions) {
   const Bundle bundle = PlaneBundle(false);
   const Renderer renderer(bundle);
@@ -192,6 +253,9 @@ TEST(Render, RejectsBadOptions) {
   o.pixel_samples = 0;
   Light point;
   point.type = LightType::kPoint;
+  EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
+  o = Options(RenderMethod::kFitted);
+  o.bounces = -1;
   EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
   EXPECT_THROW(ParseRenderMethod("raytrace"), Error);
   EXPECT_EQ(ParseRenderMethod("ibr"), RenderMethod::kIbr);
