@@ -91,9 +91,12 @@ struct TexelFit {
 };
 
 // Fits one texel from its observations; clipped samples are censored (lower bounds).
+// `indirect`, when given, holds per observation the flash light that reached the texel off
+// the rest of the object (FlashInterreflection): it lights the diffuse term besides the flash.
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
-                  const TexelPrior& prior, const FitOptions& options);
+                  const TexelPrior& prior, const FitOptions& options,
+                  const glm::vec3* indirect = nullptr);
 // The same with the options' dielectric prior around `diffuse_estimate`.
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
@@ -110,6 +113,6 @@ struct FitSummary {
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
                           const std::vector<PhotoGeometry>& photos, double flash_intensity,
                           const Image& diffuse_estimate, const FitOptions& options,
-                          FitSummary* summary);
+                          FitSummary* summary, const std::vector<glm::vec3>* indirect = nullptr);
 
 }  // namespace relume

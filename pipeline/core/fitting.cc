@@ -49,10 +49,11 @@ struct FitSample {
   float irradiance;  // E (n.l) / r^2
   float n_dot_l, n_dot_v, n_dot_h;
   glm::vec3 radiance;
-  float weight;       // 1 / expected noise scale of this measurement
-  bool censored;      // clipped: only a prediction below the reading is an error
-  glm::vec3 l, v, h;  // unit directions to the flash and camera, and their halfway vector
-  float e_over_r2;    // E / r^2
+  float weight;        // 1 / expected noise scale of this measurement
+  bool censored;       // clipped: only a prediction below the reading is an error
+  glm::vec3 l, v, h;   // unit directions to the flash and camera, and their halfway vector
+  float e_over_r2;     // E / r^2
+  glm::vec3 indirect;  // flash irradiance off the rest of the object (lights the diffuse term)
 };
 
 // The cosines of every sample against normal `n` (after the fit moved it).
@@ -166,7 +167,8 @@ struct TexelCost {
         lobe = LobeOfLogAlpha(s, p[6]);
       }
       for (int c = 0; c < 3; ++c) {
-        const T predicted = irradiance * (p[c] / T(kPi) + p[3 + c] * lobe);
+        const T predicted =
+            (irradiance + T(s.indirect[c])) * p[c] / T(kPi) + irradiance * p[3 + c] * lobe;
         residuals[3 * i + c] =
             T(robust_scale) * Robust(Residual(predicted, s, c) / T(robust_scale));
       }
@@ -230,7 +232,8 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
     if (s.censored) continue;
     const double a = s.irradiance * lobes[i] * s.weight;
     for (int c = 0; c < 3; ++c) {
-      const double b = (s.radiance[c] - s.irradiance * prior.diffuse[c] / kPi) * s.weight;
+      const double b =
+          (s.radiance[c] - (s.irradiance + s.indirect[c]) * prior.diffuse[c] / kPi) * s.weight;
       num[c] += a * b;
       den[c] += a * a;
     }
@@ -243,8 +246,9 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
   for (size_t i = 0; i < samples.size(); ++i) {
     const FitSample& s = samples[i];
     for (int c = 0; c < 3; ++c) {
-      const double r =
-          Residual(double(s.irradiance * (prior.diffuse[c] / kPi + (*f0)[c] * lobes[i])), s, c);
+      const double r = Residual(double((s.irradiance + s.indirect[c]) * prior.diffuse[c] / kPi +
+                                       s.irradiance * (*f0)[c] * lobes[i]),
+                                s, c);
       cost += r * r;
     }
   }
@@ -305,7 +309,7 @@ TexelPrior MetalPrior(const TexelPrior& base, const glm::vec3& f0_colour,
 
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observation* obs,
                   size_t count, const std::vector<PhotoGeometry>& photos, double flash_intensity,
-                  const TexelPrior& prior, const FitOptions& options) {
+                  const TexelPrior& prior, const FitOptions& options, const glm::vec3* indirect) {
   const glm::vec3 n = options.refine_normals && glm::dot(prior.normal, prior.normal) > 0.5f
                           ? prior.normal
                           : mesh_normal;
@@ -321,7 +325,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
                        std::max(g.n_dot_h, 0.0f), obs[i].radiance,
                        std::pow(g.n_dot_v, options.view_weight_exponent) /
                            (options.noise_floor + options.noise_relative * luminance),
-                       obs[i].saturated != 0, g.l, g.v, g.h, float(flash_intensity / g.r2)});
+                       obs[i].saturated != 0, g.l, g.v, g.h, float(flash_intensity / g.r2),
+                       indirect ? indirect[i] : glm::vec3(0.0f)});
   }
   TexelFit fit;
   fit.samples = int(samples.size());
@@ -393,7 +398,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   for (const FitSample& s : samples) {
     const float lobe = Lobe(s, m.alpha, options.smith_g);
     for (int c = 0; c < 3; ++c) {
-      const double predicted = s.irradiance * (m.diffuse_albedo[c] / kPi + m.specular_f0[c] * lobe);
+      const double predicted = (s.irradiance + s.indirect[c]) * m.diffuse_albedo[c] / kPi +
+                               s.irradiance * m.specular_f0[c] * lobe;
       const double r = Residual(predicted, s, c) / s.weight;
       sum_sq += r * r;
       sum_signal += s.radiance[c];
@@ -463,7 +469,7 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
                           const std::vector<PhotoGeometry>& photos, double flash_intensity,
                           const Image& diffuse_estimate, const FitOptions& options,
-                          FitSummary* summary) {
+                          FitSummary* summary, const std::vector<glm::vec3>* indirect) {
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   const int res = atlas.resolution;
@@ -477,9 +483,10 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
     tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 256),
                       [&](const tbb::blocked_range<size_t>& range) {
                         for (size_t t = range.begin(); t != range.end(); ++t) {
-                          (*fits)[t] = FitTexel(atlas.positions[t], atlas.normals[t],
-                                                samples.Begin(t), samples.CountAt(t), photos,
-                                                flash_intensity, prior_of(t), options);
+                          (*fits)[t] = FitTexel(
+                              atlas.positions[t], atlas.normals[t], samples.Begin(t),
+                              samples.CountAt(t), photos, flash_intensity, prior_of(t), options,
+                              indirect ? indirect->data() + samples.offsets[t] : nullptr);
                         }
                         progress.Advance(range.size());
                       });

@@ -20,6 +20,9 @@ void RenderFlags::Declare(CLI::App& app) {
                  "Global illumination: reflections off the object path traced with the fitted "
                  "materials (0: direct light only)")
       ->capture_default_str();
+  app.add_option("--indirect-samples", options.indirect_samples,
+                 "Paths per camera ray for the indirect light (with --bounces)")
+      ->capture_default_str();
   app.add_flag("--no-shadows", no_shadows, "Leave out shadow rays");
   app.add_flag("--fresnel", options.terms.fresnel, "Schlick Fresnel in the fitted model");
 }
@@ -42,7 +45,8 @@ Json RenderFlags::ToJson() const {
           {"shadows", o.shadows},
           {"fresnel", o.terms.fresnel},
           {"seed", o.seed},
-          {"bounces", o.bounces}};
+          {"bounces", o.bounces},
+          {"indirect_samples", o.indirect_samples}};
 }
 
 void WriteRendering(const std::filesystem::path& dir, const std::string& stem, const Image& rgba) {

@@ -36,6 +36,9 @@ void RenderOptions::Check() const {
   }
   if (!(ibr_exponent > 0 && ibr_exponent < 10000)) Fail("--ibr-exponent must be positive");
   if (bounces < 0 || bounces > 16) Fail("--bounces must be in [0, 16]");
+  if (indirect_samples < 1 || indirect_samples > 1024) {
+    Fail("--indirect-samples must be in [1, 1024]");
+  }
 }
 
 namespace {
@@ -461,8 +464,12 @@ struct Renderer::Impl {
     if (o.bounces > 0) {
       RenderOptions fitted = o;
       fitted.method = RenderMethod::kFitted;
-      radiance +=
-          Indirect(s, view, light, fitted_cache, std::max(1, env_samples / 4), seq, rng, fitted);
+      glm::vec3 indirect(0.0f);
+      for (int k = 0; k < o.indirect_samples; ++k) {
+        indirect +=
+            Indirect(s, view, light, fitted_cache, std::max(1, env_samples / 4), seq, rng, fitted);
+      }
+      radiance += indirect / float(o.indirect_samples);
     }
     return radiance;
   }

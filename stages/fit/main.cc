@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "relume/fitting.h"
+#include "relume/interreflection.h"
 #include "relume/json_io.h"
 #include "relume/shoot.h"
 #include "relume/stage.h"
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   std::string shoot_dir, workspace;
   relume::FitOptions options;
   bool force = false, no_smith = false, no_metal = false;
+  int interreflection_rays = 16;
   std::string normals = "auto";
   return relume::StageMain(
       "fit", argc, argv,
@@ -61,6 +63,11 @@ int main(int argc, char** argv) {
         app.add_option("--view-weight-exponent", options.view_weight_exponent,
                        "Samples weigh (n.v)^exponent, so grazing views count less")
             ->capture_default_str();
+        app.add_option("--interreflection-rays", interreflection_rays,
+                       "Rays per texel that find the flash light reflected onto it off the rest "
+                       "of the object, which the diffuse fit then accounts for (0: ignore it)")
+            ->check(CLI::Range(0, 1024))
+            ->capture_default_str();
         app.add_flag("--no-metal-hypothesis", no_metal,
                      "Fit every texel as a dielectric (no metal refit of diffuse-free texels)");
         app.add_option("--metal-f0", options.metal_f0,
@@ -90,10 +97,11 @@ int main(int argc, char** argv) {
             {"neighbourhood_log_alpha_sigma", options.neighbourhood_log_alpha_sigma},
             {"robust_scale", options.robust_scale},
             {"view_weight_exponent", options.view_weight_exponent},
+            {"interreflection_rays", interreflection_rays},
             {"metal_hypothesis", options.metal_hypothesis},
             {"metal_f0", options.metal_f0},
             {"metal_max_diffuse", options.metal_max_diffuse}};
-        relume::StageRun run(ws, "fit", params, {ws / "separate", shoot_json});
+        relume::StageRun run(ws, "fit", params, {ws / "separate", ws / "mesh", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("fit is up to date; skipping (use --force to rerun)");
           return;
@@ -105,10 +113,19 @@ int main(int argc, char** argv) {
             ws / "separate" / "samples.bin", atlas.Count(), uint32_t(cameras.cameras.size()));
         const relume::Image diffuse =
             relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
+        const std::vector<relume::PhotoGeometry> photos = relume::PhotoGeometries(cameras, flash);
+        std::vector<glm::vec3> indirect;
+        if (interreflection_rays > 0) {
+          // Under the flash a concavity also receives light off its own walls, which the
+          // separate stage's diffuse estimate lights.
+          indirect = relume::FlashInterreflection(
+              atlas, samples, relume::ReadMesh(ws / "mesh" / "mesh.obj"), photos, flash.intensity,
+              diffuse, interreflection_rays);
+        }
         relume::FitSummary summary;
         const relume::MaterialMaps maps =
-            relume::FitMaterials(atlas, samples, relume::PhotoGeometries(cameras, flash),
-                                 flash.intensity, diffuse, options, &summary);
+            relume::FitMaterials(atlas, samples, photos, flash.intensity, diffuse, options,
+                                 &summary, interreflection_rays > 0 ? &indirect : nullptr);
         spdlog::info(
             "{} of {} texels fitted in {:.1f} s ({:.0f} texels/s), mean relative RMS {:.3f}",
             summary.fitted, summary.texels, summary.seconds,

@@ -1,0 +1,117 @@
+// The flash light a texel receives off the rest of the object, against a quadrature.
+#include "relume/interreflection.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "relume/brdf.h"
+
+namespace relume {
+namespace {
+
+constexpr float kRho = 0.5f;
+constexpr double kFlash = 3.0;
+constexpr float kWallX = 0.3f;
+
+void AddQuad(Mesh* mesh, const glm::vec3 (&corners)[4], glm::vec2 uv0, glm::vec2 uv1) {
+  const uint32_t base = uint32_t(mesh->positions.size());
+  for (const glm::vec3& p : corners) mesh->positions.push_back(p);
+  const glm::vec2 uv[4] = {uv0, {uv1.x, uv0.y}, uv1, {uv0.x, uv1.y}};
+  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
+    mesh->faces.push_back(f + base);
+    for (int k = 0; k < 3; ++k) mesh->corner_uvs.push_back(uv[f[k]]);
+  }
+}
+
+// A 2 m plane at z = 0, facing up, and optionally a 1 m tall wall at x = 0.3 facing -x.
+Mesh Scene(bool wall) {
+  Mesh mesh;
+  AddQuad(&mesh, {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}, {0.0f, 0.0f}, {0.6f, 0.6f});
+  if (wall) {
+    AddQuad(&mesh, {{kWallX, -1, 0}, {kWallX, -1, 1}, {kWallX, 1, 1}, {kWallX, 1, 0}},
+            {0.65f, 0.65f}, {0.95f, 0.95f});
+  }
+  mesh.ComputeNormals();
+  return mesh;
+}
+
+struct FlashScene {
+  TexelAtlas atlas;
+  SampleStack samples;
+  std::vector<PhotoGeometry> photos;
+  Image albedo;
+};
+
+// One photo whose flash is at `flash`; every texel has one observation of it.
+FlashScene MakeScene(const Mesh& mesh, const glm::vec3& flash) {
+  FlashScene s;
+  s.atlas = RasterizeAtlas(mesh, 64);
+  s.photos = {{flash, flash}};
+  s.samples.offsets.push_back(0);
+  for (size_t t = 0; t < s.atlas.Count(); ++t) {
+    s.samples.obs.push_back({0, glm::vec3(0.1f), 0});
+    s.samples.offsets.push_back(s.samples.obs.size());
+  }
+  s.albedo = Image(64, 64, 3, kRho);
+  return s;
+}
+
+size_t NearestTexel(const TexelAtlas& atlas, const glm::vec3& p) {
+  size_t best = 0;
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    if (glm::distance(atlas.positions[t], p) < glm::distance(atlas.positions[best], p)) best = t;
+  }
+  return best;
+}
+
+TEST(FlashInterreflection, MatchesQuadratureBesideAWall) {
+  const glm::vec3 flash(-0.3f, 0.0f, 0.8f);
+  const Mesh mesh = Scene(true);
+  const FlashScene s = MakeScene(mesh, flash);
+  const std::vector<glm::vec3> indirect =
+      FlashInterreflection(s.atlas, s.samples, mesh, s.photos, kFlash, s.albedo, 1024);
+  ASSERT_EQ(indirect.size(), s.samples.obs.size());
+  const size_t t = NearestTexel(s.atlas, glm::vec3(0.0f));
+  const glm::dvec3 x0(s.atlas.positions[t]);
+  ASSERT_LT(glm::length(x0), 0.05);
+  ASSERT_GT(s.atlas.normals[t].z, 0.99f);
+  // Irradiance at x0 off the wall: int (rho/pi) E(y) cos_x cos_y / d^2 dA.
+  double expected = 0;
+  const int nu = 400, nv = 200;
+  const double du = 2.0 / nu, dv = 1.0 / nv;
+  for (int i = 0; i < nu; ++i) {
+    for (int j = 0; j < nv; ++j) {
+      const glm::dvec3 y(kWallX, -1.0 + (i + 0.5) * du, (j + 0.5) * dv);
+      const glm::dvec3 to_flash = glm::dvec3(flash) - y;
+      const double r2 = glm::dot(to_flash, to_flash);
+      const double e = kFlash * std::max(0.0, -to_flash.x / std::sqrt(r2)) / r2;
+      const glm::dvec3 d = x0 - y;
+      const double d2 = glm::dot(d, d), len = std::sqrt(d2);
+      const double cos_y = -d.x / len, cos_x = -d.z / len;
+      if (cos_y > 0 && cos_x > 0) expected += kRho / kPi * e * cos_x * cos_y / d2 * du * dv;
+    }
+  }
+  ASSERT_GT(expected, 0.0);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(indirect[t][c], expected, 0.05 * expected);
+  // Behind the wall (x > 0.3) the flash does not reach the wall's lit face: nothing.
+  const size_t behind = NearestTexel(s.atlas, glm::vec3(0.6f, 0.0f, 0.0f));
+  EXPECT_EQ(indirect[behind], glm::vec3(0.0f));
+  // Deterministic.
+  EXPECT_EQ(indirect,
+            FlashInterreflection(s.atlas, s.samples, mesh, s.photos, kFlash, s.albedo, 1024));
+}
+
+TEST(FlashInterreflection, NothingOnALonePlaneOrWithoutRays) {
+  const Mesh mesh = Scene(false);
+  const FlashScene s = MakeScene(mesh, glm::vec3(0.0f, 0.0f, 0.8f));
+  for (int rays : {0, 64}) {
+    for (const glm::vec3& e :
+         FlashInterreflection(s.atlas, s.samples, mesh, s.photos, kFlash, s.albedo, rays)) {
+      EXPECT_EQ(e, glm::vec3(0.0f));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace relume
