@@ -28,7 +28,7 @@ struct RenderOptions {
   bool shadows = true;
   float ibr_exponent = 16.0f;  // alpha_w of the halfway-vector weight (METHOD §4)
   bool background = true;      // environment visible behind the object
-  int bounces = 0;             // indirect reflections off the object (path tracing; 0: direct only)
+  int bounces = 1;             // indirect reflections off the object (path tracing; 0: direct only)
   int indirect_samples = 4;    // paths per camera ray for the indirect light
   BrdfTerms terms;
   uint64_t seed = 1;

@@ -231,6 +231,7 @@ TEST(Render, OneBounceMatchesQuadrature) {
   ASSERT_GT(expected_indirect, 0.1 * direct);  // the wall's light is a sizeable part
   RenderOptions o = Options(RenderMethod::kFitted);
   o.pixel_samples = 64;
+  o.bounces = 0;
   const double without = CentreMean(renderer.Render(view, light, o), 4).x;
   EXPECT_NEAR(without, direct, 0.01 * direct);
   o.bounces = 1;

@@ -36,7 +36,9 @@ TEST(Config, DefaultsComeFromEveryStageAndReadBack) {
   // Each stage's own --print-defaults is the source: its options all appear.
   const Result fit = Exec("relume_fit", {"--print-defaults"}, dir);
   ASSERT_EQ(fit.status, 0) << fit.output;
-  for (const Json& o : Json::parse(fit.output).at("options")) {
+  // Named: a range-for over a member of a temporary would outlive it (ASan found this).
+  const Json fit_defaults = Json::parse(fit.output);
+  for (const Json& o : fit_defaults.at("options")) {
     EXPECT_TRUE(Contains(r.output, "\n" + o.at("name").get<std::string>() + " = ")) << o.dump();
   }
   // The defaults are a valid configuration, and read back to themselves.
