@@ -18,12 +18,25 @@ fi
 cd "$ROOT/build"
 ctest --output-on-failure -j2
 
-# Then, with RELUME_ASAN=1, the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer
-# (the asan preset, build-asan/; README "Reliability"). Off by default: it has not yet passed
-# on the whole merged suite (mesh, export and report tests included).
-if [[ "${RELUME_ASAN:-0}" != 0 ]]; then
+# Then the same suite built with AddressSanitizer + UndefinedBehaviorSanitizer (the asan preset,
+# build-asan/; README "Reliability"), in what is left of a time budget for the whole script
+# (RELUME_TEST_MINUTES, default 85: CI allows 90). A sanitizer finding or a failing test fails
+# the script; a run cut short by the budget is reported and does not. RELUME_ASAN=0 skips it.
+if [[ "${RELUME_ASAN:-1}" != 0 ]]; then
   cd "$ROOT"
+  left=$(( ${RELUME_TEST_MINUTES:-85} * 60 - SECONDS ))
+  if (( left < 15 * 60 )); then
+    echo "test.sh: $(( left / 60 )) min left of the budget: the sanitizer suite is skipped"
+    exit 0
+  fi
+  echo "test.sh: sanitizer build and suite, $(( left / 60 )) min left of the budget"
   cmake --preset asan >/dev/null
-  cmake --build build-asan -j "$(nproc)"
-  ctest --preset asan -j2
+  rc=0
+  timeout "$left" bash -c \
+    'cmake --build build-asan -j "$(nproc)" && ctest --preset asan -j2' || rc=$?
+  if (( rc == 124 )); then
+    echo "test.sh: the sanitizer suite did not finish within the budget (see build-asan/Testing)"
+    exit 0
+  fi
+  exit "$rc"
 fi
