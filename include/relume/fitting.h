@@ -68,9 +68,6 @@ struct TexelPrior {
   // The normal to refine about; zero: the mesh's. Its prior's width (tangent offset).
   glm::vec3 normal{0.0f};
   float normal_sigma = 0.15f;
-  // Where LM starts (the first pass's result, in the second); unset: a coarse alpha grid.
-  bool has_start = false;
-  Material start;
 };
 
 // The options' dielectric prior around a diffuse estimate (the first pass's prior).

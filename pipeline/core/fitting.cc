@@ -298,7 +298,6 @@ TexelPrior DielectricPrior(const glm::vec3& diffuse, const FitOptions& options) 
 TexelPrior MetalPrior(const TexelPrior& base, const glm::vec3& f0_colour,
                       const FitOptions& options) {
   TexelPrior prior = base;
-  prior.has_start = false;  // a metal's lobe is far from the dielectric fit's: search for it
   prior.diffuse = glm::vec3(0.0f);
   prior.diffuse_sigma = options.metal_diffuse_sigma;
   const float peak = std::max({f0_colour.x, f0_colour.y, f0_colour.z, 1e-3f});
@@ -339,26 +338,20 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
   auto solve = [&](const TexelPrior& hypothesis, double* cost) {
     float best_alpha = std::exp(hypothesis.log_alpha);
-    glm::vec3 best_f0 = hypothesis.f0, start_diffuse = hypothesis.diffuse;
-    if (hypothesis.has_start) {
-      best_alpha = hypothesis.start.alpha;
-      best_f0 = hypothesis.start.specular_f0;
-      start_diffuse = hypothesis.start.diffuse_albedo;
-    } else {
-      double best_cost = std::numeric_limits<double>::max();
-      for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
-        glm::vec3 f0;
-        const double c = GridCost(samples, hypothesis, alpha, options.smith_g, &f0);
-        if (c < best_cost) {
-          best_cost = c;
-          best_alpha = alpha;
-          best_f0 = f0;
-        }
+    glm::vec3 best_f0 = hypothesis.f0;
+    double best_cost = std::numeric_limits<double>::max();
+    for (float alpha : {0.02f, 0.05f, 0.1f, 0.17f, 0.25f, 0.35f, 0.5f, 0.7f, 1.0f}) {
+      glm::vec3 f0;
+      const double c = GridCost(samples, hypothesis, alpha, options.smith_g, &f0);
+      if (c < best_cost) {
+        best_cost = c;
+        best_alpha = alpha;
+        best_f0 = f0;
       }
     }
     Eigen::Matrix<double, 7, 1> start;
-    start << start_diffuse.x, start_diffuse.y, start_diffuse.z, best_f0.x, best_f0.y, best_f0.z,
-        std::log(best_alpha);
+    start << hypothesis.diffuse.x, hypothesis.diffuse.y, hypothesis.diffuse.z, best_f0.x, best_f0.y,
+        best_f0.z, std::log(best_alpha);
     Eigen::Matrix<double, 9, 1> p =
         options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
                                : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
@@ -443,11 +436,6 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
     for (int c = 0; c < 4; ++c) channel[c].swap(seen[c]);
   }
   TexelPrior prior = base;
-  // LM restarts from the first pass's result: the neighbourhood only nudges it.
-  if (fits[t].confidence > 0) {
-    prior.has_start = true;
-    prior.start = fits[t].material;
-  }
   if (channel[3].size() < 3) return prior;
   if (options.refine_normals && glm::length(normal_sum) > 1e-6f) {
     prior.normal = glm::normalize(normal_sum);
