@@ -415,25 +415,16 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
   const int res = atlas.resolution, r = options.neighbourhood_radius;
   const uint32_t texel = atlas.texel_of_index[t];
   const int cx = int(texel % res), cy = int(texel / res);
-  // F0 and alpha from the neighbours whose samples reached the specular peak, where at least
-  // three did; otherwise from every fitted neighbour.
-  std::vector<float> channel[4], seen[4];
+  std::vector<float> channel[4];
   glm::vec3 normal_sum(0.0f);
   for (int y = cy - r; y <= cy + r; ++y) {
     for (int x = cx - r; x <= cx + r; ++x) {
       const int k = atlas.Lookup(x, y);
       if (k < 0 || fits[k].confidence <= 0) continue;
-      const TexelFit& fit = fits[k];
-      for (auto* values : {channel, fit.lobe_coverage >= 0.5f ? seen : nullptr}) {
-        if (!values) continue;
-        for (int c = 0; c < 3; ++c) values[c].push_back(fit.material.specular_f0[c]);
-        values[3].push_back(std::log(fit.material.alpha));
-      }
-      normal_sum += fit.normal;
+      for (int c = 0; c < 3; ++c) channel[c].push_back(fits[k].material.specular_f0[c]);
+      channel[3].push_back(std::log(fits[k].material.alpha));
+      normal_sum += fits[k].normal;
     }
-  }
-  if (seen[3].size() >= 3) {
-    for (int c = 0; c < 4; ++c) channel[c].swap(seen[c]);
   }
   TexelPrior prior = base;
   if (channel[3].size() < 3) return prior;
