@@ -90,6 +90,14 @@ T Robust(const T& r) {
   return r < T(0) ? -sqrt(log1p(r * r)) : sqrt(log1p(r * r));
 }
 
+// F0's factor in the model at a sample's fixed geometry: D(h) [G1(l) G1(v)] / (4 (n.l)(n.v)).
+template <typename T>
+T Lobe(const FitSample& s, const T& alpha, bool smith_g) {
+  T lobe = GgxD(T(s.n_dot_h), alpha) / (T(4) * T(s.n_dot_l) * T(s.n_dot_v));
+  if (smith_g) lobe *= GgxSmithG1(T(s.n_dot_l), alpha) * GgxSmithG1(T(s.n_dot_v), alpha);
+  return lobe;
+}
+
 // Residuals of the model over a texel's samples, then the prior's: parameters rho_d (3),
 // F0 (3), log alpha and, with kRefineNormal, the normal's offsets along its tangent frame
 // (a, b: n' = normalize(n + a t1 + b t2), pulled towards 0 by the prior). The flash moves
@@ -111,21 +119,13 @@ struct TexelCost {
   // With the normal fixed the lobe depends on log alpha alone: differentiate it in one
   // dimension and place the derivative in the full jet (the fit's hot loop; a 7-wide jet
   // through D and G costs several times more).
-  double Lobe(const FitSample& s, double alpha) const {
-    double lobe = GgxD(double(s.n_dot_h), alpha) / (4.0 * s.n_dot_l * s.n_dot_v);
-    if (smith_g)
-      lobe *= GgxSmithG1(double(s.n_dot_l), alpha) * GgxSmithG1(double(s.n_dot_v), alpha);
-    return lobe;
-  }
   template <typename T>
   T LobeOfLogAlpha(const FitSample& s, const T& log_alpha) const {
     if constexpr (std::is_same_v<T, double>) {
-      return Lobe(s, std::exp(log_alpha));
+      return Lobe(s, std::exp(log_alpha), smith_g);
     } else {
       using Jet1 = ceres::Jet<double, 1>;
-      const Jet1 a = ceres::exp(Jet1(log_alpha.a, 0));
-      Jet1 lobe = GgxD(Jet1(s.n_dot_h), a) / (Jet1(4.0 * s.n_dot_l * s.n_dot_v));
-      if (smith_g) lobe *= GgxSmithG1(Jet1(s.n_dot_l), a) * GgxSmithG1(Jet1(s.n_dot_v), a);
+      const Jet1 lobe = Lobe(s, ceres::exp(Jet1(log_alpha.a, 0)), smith_g);
       T out(lobe.a);
       out.v = log_alpha.v * lobe.v[0];  // chain rule through log alpha's own jet
       return out;
@@ -211,12 +211,6 @@ Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
   Eigen::Matrix<double, 9, 1> out = Eigen::Matrix<double, 9, 1>::Zero();
   out.template head<Cost::kParams>() = p;
   return out;
-}
-
-float Lobe(const FitSample& s, float alpha, bool smith_g) {
-  float lobe = GgxD(s.n_dot_h, alpha) / (4.0f * s.n_dot_l * s.n_dot_v);
-  if (smith_g) lobe *= GgxSmithG1(s.n_dot_l, alpha) * GgxSmithG1(s.n_dot_v, alpha);
-  return lobe;
 }
 
 // For a fixed alpha and rho_d, the best F0 per channel is linear least squares; used to pick a

@@ -19,7 +19,6 @@ std::vector<glm::vec3> FlashInterreflection(const TexelAtlas& atlas, const Sampl
   const RayScene scene(mesh);
   const float eps = scene.Epsilon() * 4.0f;
   const int res = atlas.resolution;
-  constexpr glm::vec3 kLuminance(0.2126f, 0.7152f, 0.0722f);
   Progress progress("texels: flash interreflection", atlas.Count());
   tbb::parallel_for(
       tbb::blocked_range<size_t>(0, atlas.Count(), 256),
@@ -41,13 +40,13 @@ std::vector<glm::vec3> FlashInterreflection(const TexelAtlas& atlas, const Sampl
             const glm::vec3 d = SampleCosineHemisphere(n, u.x, u.y);
             const RayHit hit = scene.Intersect(x + n * eps, d);
             if (!hit.hit) continue;
-            glm::vec3 ny = mesh.NormalAt(hit.face, hit.u, hit.v);
+            const glm::vec3 ny = mesh.NormalAt(hit.face, hit.u, hit.v);
             if (glm::dot(ny, d) > 0) continue;  // the back of a surface: no flash light there
             const glm::vec2 texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), res);
             const int tx = std::clamp(int(texel.x), 0, res - 1),
                       ty = std::clamp(int(texel.y), 0, res - 1);
             const glm::vec3 rho = albedo.Rgb(tx, ty);
-            if (!(glm::dot(rho, kLuminance) > 0)) continue;
+            if (!(rho.x > 0 || rho.y > 0 || rho.z > 0)) continue;  // black, or no texel there
             bounces.push_back({mesh.PositionAt(hit.face, hit.u, hit.v), ny, rho / float(kPi)});
           }
           if (bounces.empty()) continue;

@@ -423,52 +423,58 @@ struct Renderer::Impl {
     return EvalBrdf(s.material, s.n, *l, s.v, terms) * cos_l / pdf;
   }
 
-  // Global illumination: light that reached s after `o.bounces` reflections off the object,
-  // by path tracing the fitted materials with next-event estimation at every vertex (a path
-  // that leaves the object adds nothing: the direct term at its last vertex counted the light
-  // it would meet). Beside `ibr`'s direct term, the bounces are the fitted model's.
-  glm::vec3 Indirect(SurfacePoint s, const Camera& view, const Light& light,
-                     const IrradianceCache* cache, int samples, LightSamplers* seq,
-                     SampleSequence* rng, const RenderOptions& fitted) const {
+  // What stays the same over one rendered frame.
+  struct Frame {
+    const Camera& view;
+    const Light& light;
+    const RenderOptions& options;
+    RenderOptions fitted;          // the options with the fitted method: the bounces' shading
+    const IrradianceCache* cache;  // for `options` (environment and area lights)
+    const IrradianceCache* fitted_cache;  // for `fitted`, when there are bounces
+    int light_samples;                    // per camera ray
+  };
+
+  // Global illumination: light that reached s after `bounces` reflections off the object, by
+  // path tracing the fitted materials with next-event estimation at every vertex (a path that
+  // leaves the object adds nothing: the direct term at its last vertex counted the light it
+  // would meet). Beside `ibr`'s direct term, the bounces are the fitted model's.
+  glm::vec3 Indirect(SurfacePoint s, const Frame& f, LightSamplers* seq,
+                     SampleSequence* rng) const {
+    const RenderOptions& o = f.fitted;
+    const int samples = std::max(1, f.light_samples / 4);
     glm::vec3 sum(0.0f), throughput(1.0f);
-    for (int bounce = 0; bounce < fitted.bounces; ++bounce) {
+    for (int bounce = 0; bounce < o.bounces; ++bounce) {
       glm::vec3 l;
-      throughput *= SampleBounce(s, rng, fitted.terms, &l);
+      throughput *= SampleBounce(s, rng, o.terms, &l);
       if (glm::dot(throughput, throughput) <= 0) break;
       const RayHit hit = scene.Intersect(s.x + s.n * scene.Epsilon() * 4.0f, l);
       if (!hit.hit) break;
       TexelFootprint fp;
-      s = SurfaceAt(hit, l, fitted, &fp);
-      sum += throughput * ShadeDirect(s, fp, view, light, cache, samples, seq, fitted);
+      s = SurfaceAt(hit, l, o, &fp);
+      sum += throughput * ShadeDirect(s, fp, f.view, f.light, f.fitted_cache, samples, seq, o);
     }
     return sum;
   }
 
   // Radiance along one camera ray; `alpha` receives 1 on a hit.
-  glm::vec3 Trace(const glm::vec3& origin, const glm::vec3& dir, const Camera& view,
-                  const Light& light, const IrradianceCache* cache,
-                  const IrradianceCache* fitted_cache, const RenderOptions& o, int env_samples,
-                  LightSamplers* seq, SampleSequence* rng, float* alpha) const {
+  glm::vec3 Trace(const glm::vec3& origin, const glm::vec3& dir, const Frame& f, LightSamplers* seq,
+                  SampleSequence* rng, float* alpha) const {
+    const RenderOptions& o = f.options;
     const RayHit hit = scene.Intersect(origin, dir);
     if (!hit.hit) {
       *alpha = 0;
-      if (light.type == LightType::kEnvironment && o.background) {
-        return light.environment->Lookup(dir, 0.0f);
+      if (f.light.type == LightType::kEnvironment && o.background) {
+        return f.light.environment->Lookup(dir, 0.0f);
       }
       return glm::vec3(0.0f);
     }
     *alpha = 1;
     TexelFootprint fp;
     const SurfacePoint s = SurfaceAt(hit, dir, o, &fp);
-    glm::vec3 radiance = ShadeDirect(s, fp, view, light, cache, env_samples, seq, o);
+    glm::vec3 radiance = ShadeDirect(s, fp, f.view, f.light, f.cache, f.light_samples, seq, o);
     if (o.bounces > 0) {
-      RenderOptions fitted = o;
-      fitted.method = RenderMethod::kFitted;
       glm::vec3 indirect(0.0f);
-      for (int k = 0; k < o.indirect_samples; ++k) {
-        indirect +=
-            Indirect(s, view, light, fitted_cache, std::max(1, env_samples / 4), seq, rng, fitted);
-      }
+      for (int k = 0; k < o.indirect_samples; ++k) indirect += Indirect(s, f, seq, rng);
       radiance += indirect / float(o.indirect_samples);
     }
     return radiance;
@@ -486,14 +492,17 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   const int width = view.intrinsics.width, height = view.intrinsics.height;
   Image image(width, height, 4);
   const int grid = std::max(1, int(std::lround(std::sqrt(double(o.pixel_samples)))));
-  const int per_ray = std::max(1, o.environment_samples / (grid * grid));
   const glm::vec3 origin(view.Center());
   const bool cached = light.type == LightType::kEnvironment || light.type == LightType::kArea;
-  const IrradianceCache* cache = cached ? &impl_->CacheFor(light, o) : nullptr;
   RenderOptions fitted = o;
   fitted.method = RenderMethod::kFitted;
-  const IrradianceCache* fitted_cache =
-      cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr;
+  const Impl::Frame frame{view,
+                          light,
+                          o,
+                          fitted,
+                          cached ? &impl_->CacheFor(light, o) : nullptr,
+                          cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr,
+                          std::max(1, o.environment_samples / (grid * grid))};
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < width; ++x) {
@@ -509,8 +518,7 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
             const float w = grid == 1 ? 1.0f : PixelFilterWeight(dx, dy);
             const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
             float a;
-            color += w * impl_->Trace(origin, dir, view, light, cache, fitted_cache, o, per_ray,
-                                      &seq, &rng, &a);
+            color += w * impl_->Trace(origin, dir, frame, &seq, &rng, &a);
             alpha += w * a;
             total += w;
           }

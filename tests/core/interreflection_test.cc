@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "relume/brdf.h"
+#include "wall_bounce.h"
 
 namespace relume {
 namespace {
@@ -76,22 +76,8 @@ TEST(FlashInterreflection, MatchesQuadratureBesideAWall) {
   const glm::dvec3 x0(s.atlas.positions[t]);
   ASSERT_LT(glm::length(x0), 0.05);
   ASSERT_GT(s.atlas.normals[t].z, 0.99f);
-  // Irradiance at x0 off the wall: int (rho/pi) E(y) cos_x cos_y / d^2 dA.
-  double expected = 0;
-  const int nu = 400, nv = 200;
-  const double du = 2.0 / nu, dv = 1.0 / nv;
-  for (int i = 0; i < nu; ++i) {
-    for (int j = 0; j < nv; ++j) {
-      const glm::dvec3 y(kWallX, -1.0 + (i + 0.5) * du, (j + 0.5) * dv);
-      const glm::dvec3 to_flash = glm::dvec3(flash) - y;
-      const double r2 = glm::dot(to_flash, to_flash);
-      const double e = kFlash * std::max(0.0, -to_flash.x / std::sqrt(r2)) / r2;
-      const glm::dvec3 d = x0 - y;
-      const double d2 = glm::dot(d, d), len = std::sqrt(d2);
-      const double cos_y = -d.x / len, cos_x = -d.z / len;
-      if (cos_y > 0 && cos_x > 0) expected += kRho / kPi * e * cos_x * cos_y / d2 * du * dv;
-    }
-  }
+  const double expected =
+      testing::WallBounceIrradiance(x0, glm::dvec3(flash), kFlash, kWallX, kRho);
   ASSERT_GT(expected, 0.0);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(indirect[t][c], expected, 0.05 * expected);
   // Behind the wall (x > 0.3) the flash does not reach the wall's lit face: nothing.

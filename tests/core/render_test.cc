@@ -7,6 +7,7 @@
 
 #include "relume/envmap.h"
 #include "relume/error.h"
+#include "wall_bounce.h"
 
 namespace relume {
 namespace {
@@ -210,24 +211,9 @@ TEST(Render, OneBounceMatchesQuadrature) {
   const Camera view = DownCamera();
   const glm::dvec3 x0 = CentreHit(view);
   const glm::dvec3 q = light.position;
-  // Midpoint quadrature over the wall's lit face.
-  double indirect = 0;
-  const int nu = 400, nv = 200;
-  const double du = 2.0 / nu, dv = 1.0 / nv;
-  for (int i = 0; i < nu; ++i) {
-    for (int j = 0; j < nv; ++j) {
-      const glm::dvec3 y(wall_x, -1.0 + (i + 0.5) * du, (j + 0.5) * dv);
-      const glm::dvec3 to_light = q - y;
-      const double r2 = glm::dot(to_light, to_light);
-      const double e = light.intensity * std::max(0.0, -to_light.x / std::sqrt(r2)) / r2;
-      const glm::dvec3 d = x0 - y;
-      const double d2 = glm::dot(d, d), len = std::sqrt(d2);
-      const double cos_y = -d.x / len, cos_x = -d.z / len;
-      if (cos_y > 0 && cos_x > 0) indirect += kRho / kPi * e * cos_x * cos_y / d2 * du * dv;
-    }
-  }
   const double direct = PointLightClosedForm(x0, q, light.intensity);
-  const double expected_indirect = kRho / kPi * indirect;
+  const double expected_indirect =
+      kRho / kPi * testing::WallBounceIrradiance(x0, q, light.intensity, wall_x, kRho);
   ASSERT_GT(expected_indirect, 0.1 * direct);  // the wall's light is a sizeable part
   RenderOptions o = Options(RenderMethod::kFitted);
   o.pixel_samples = 64;
