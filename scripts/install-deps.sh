@@ -13,6 +13,8 @@ PACKAGES=(
   chromium
   # export_test imports the .glb with Blender, whose glTF importer needs numpy (not a Depends)
   blender python3-numpy
+  # relight --video encodes MP4 through the ffmpeg program (and relight_test probes it)
+  ffmpeg
   # the Snakemake workflow for collections of shoots (workflow/) and its test
   snakemake
   clang libclang-rt-14-dev  # libFuzzer for scripts/fuzz.sh

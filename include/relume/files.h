@@ -27,6 +27,10 @@ std::string Sha256File(const fs::path& path);
 // Hash of a directory tree: relative names and contents, in sorted order.
 std::string Sha256Tree(const fs::path& dir);
 
+// The program `name` as the shell would find it: through PATH, or as given when it holds a
+// '/'. Empty when there is no such executable file.
+fs::path FindProgram(const std::string& name);
+
 // True when `relative` is a plain relative path that stays inside its root (no "..", not
 // absolute, no empty components) — used to refuse hostile bundle manifests.
 bool IsSafeRelativePath(const std::string& relative);

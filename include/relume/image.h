@@ -31,6 +31,8 @@ struct Image {
 
 float SrgbToLinear(float v);
 float LinearToSrgb(float v);
+// One value of a PNG/JPEG: 8-bit sRGB of the clipped linear value (alpha: linear).
+uint8_t EncodeSrgb8(float linear, bool is_alpha = false);
 
 // A photo as the pipeline sees it: linear radiance, plus which pixels were clipped.
 struct Photo {

@@ -34,9 +34,28 @@ struct Light {
 
 const char* LightTypeName(LightType type);
 
+// Several lights rendered together as one image (light transport is linear: the image is
+// the sum of each member's rendering times its scale).
+struct LightRig {
+  struct Member {
+    size_t light = 0;  // index into LightSetup::lights
+    double scale = 1.0;
+  };
+  std::string name;
+  std::vector<Member> members;
+};
+
+struct LightSetup {
+  std::vector<Light> lights;
+  std::vector<LightRig> rigs;
+};
+
 // Reads a light file: either the datasets' form {"name": {"type": ...}, ...} or relume's
-// {"lights": [{"name": ..., "type": ...}, ...]}. Environment files are resolved relative to
-// the JSON file and loaded (validated). Errors name the file and the light.
+// {"lights": [{"name": ..., "type": ...}, ...], "rigs": [{"name": ..., "lights": ["key",
+// {"light": "studio", "scale": 0.5}]}]}. Environment files are resolved relative to the JSON
+// file and loaded (validated). Names are unique. Errors name the file and the light or rig.
+LightSetup ReadLightSetup(const std::filesystem::path& path);
+// The lights of a file alone (its rigs are validated and left out).
 std::vector<Light> ReadLights(const std::filesystem::path& path);
 
 }  // namespace relume

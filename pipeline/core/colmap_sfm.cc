@@ -43,22 +43,10 @@ constexpr const char* kCameraModels[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RA
 constexpr size_t kTailLines = 30;
 
 fs::path FindExecutable(const std::string& name) {
-  auto executable = [](const fs::path& p) {
-    return fs::is_regular_file(p) && ::access(p.c_str(), X_OK) == 0;
-  };
+  const fs::path found = FindProgram(name);
+  if (!found.empty()) return found;
   if (name.find('/') != std::string::npos) {
-    if (!executable(name)) Fail("colmap executable '{}' not found or not executable", name);
-    return name;
-  }
-  const char* path = std::getenv("PATH");
-  std::string dirs = path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin";
-  size_t start = 0;
-  while (start <= dirs.size()) {
-    size_t end = dirs.find(':', start);
-    if (end == std::string::npos) end = dirs.size();
-    fs::path candidate = fs::path(end > start ? dirs.substr(start, end - start) : ".") / name;
-    if (executable(candidate)) return candidate;
-    start = end + 1;
+    Fail("colmap executable '{}' not found or not executable", name);
   }
   Fail("{} not found in PATH (install COLMAP 3.x, or give the program's path)", name);
 }

@@ -7,8 +7,10 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "relume/error.h"
 
@@ -72,8 +74,8 @@ class Sha256 {
         0xc67178f2};
     uint32_t w[64];
     for (int i = 0; i < 16; ++i) {
-      w[i] = uint32_t(p[4 * i]) << 24 | uint32_t(p[4 * i + 1]) << 16 |
-             uint32_t(p[4 * i + 2]) << 8 | uint32_t(p[4 * i + 3]);
+      w[i] = uint32_t(p[4 * i]) << 24 | uint32_t(p[4 * i + 1]) << 16 | uint32_t(p[4 * i + 2]) << 8 |
+             uint32_t(p[4 * i + 3]);
     }
     for (int i = 16; i < 64; ++i) {
       const uint32_t s0 = Rotr(w[i - 15], 7) ^ Rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
@@ -98,8 +100,14 @@ class Sha256 {
       b = a;
       a = t1 + t2;
     }
-    state_[0] += a; state_[1] += b; state_[2] += c; state_[3] += d;
-    state_[4] += e; state_[5] += f; state_[6] += g; state_[7] += h;
+    state_[0] += a;
+    state_[1] += b;
+    state_[2] += c;
+    state_[3] += d;
+    state_[4] += e;
+    state_[5] += f;
+    state_[6] += g;
+    state_[7] += h;
   }
 
   std::array<uint32_t, 8> state_;
@@ -130,8 +138,8 @@ std::vector<uint8_t> ReadBinaryFile(const fs::path& path) {
 fs::path TemporarySibling(const fs::path& path) {
   static std::atomic<int> counter{0};
   const std::string stem = path.stem().string();
-  return path.parent_path() / fmt::format(".{}.tmp-{}-{}{}", stem, getpid(), counter++,
-                                          path.extension().string());
+  return path.parent_path() /
+         fmt::format(".{}.tmp-{}-{}{}", stem, getpid(), counter++, path.extension().string());
 }
 
 void WriteFileAtomic(const fs::path& path, const void* data, size_t size) {
@@ -216,6 +224,21 @@ bool IsSafeRelativePath(const std::string& relative) {
     start = end + 1;
   }
   return true;
+}
+
+fs::path FindProgram(const std::string& name) {
+  auto executable = [](const fs::path& p) {
+    return fs::is_regular_file(p) && ::access(p.c_str(), X_OK) == 0;
+  };
+  if (name.find('/') != std::string::npos) return executable(name) ? fs::path(name) : fs::path();
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    const fs::path candidate = fs::path(dir.empty() ? "." : dir) / name;
+    if (executable(candidate)) return candidate;
+  }
+  return {};
 }
 
 }  // namespace relume

@@ -133,13 +133,6 @@ float LinearValue(const RawImage& raw, size_t i, bool linear) {
   return IsEncoded(raw) && !linear ? SrgbToLinear(v) : v;
 }
 
-// One value of a PNG/JPEG: 8-bit sRGB of the clipped linear value; alpha stays linear.
-uint8_t Encode8(float linear, bool is_alpha) {
-  if (!(linear > 0.0f)) return 0;  // also maps NaN to 0
-  const float v = is_alpha ? std::min(linear, 1.0f) : LinearToSrgb(std::min(linear, 1.0f));
-  return uint8_t(std::lround(v * 255.0f));
-}
-
 std::string LowerExtension(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
@@ -251,6 +244,12 @@ float LinearToSrgb(float v) {
   return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
 }
 
+uint8_t EncodeSrgb8(float linear, bool is_alpha) {
+  if (!(linear > 0.0f)) return 0;  // also maps NaN to 0
+  const float v = is_alpha ? std::min(linear, 1.0f) : LinearToSrgb(std::min(linear, 1.0f));
+  return uint8_t(std::lround(v * 255.0f));
+}
+
 Image ReadImage(const fs::path& path, bool assume_linear) {
   const RawImage raw = ReadRaw(path);
   Image image(raw.width, raw.height, raw.channels);
@@ -297,8 +296,10 @@ glm::ivec2 ReadImageSize(const fs::path& path) {
   // otherwise is reported, not obeyed.
   const int orientation = spec.get_int_attribute("Orientation", 1);
   if (orientation != 1) {
-    spdlog::warn("image {}: EXIF orientation {} is ignored; cameras refer to the stored {}x{} "
-                 "pixels", path.string(), orientation, size.x, size.y);
+    spdlog::warn(
+        "image {}: EXIF orientation {} is ignored; cameras refer to the stored {}x{} "
+        "pixels",
+        path.string(), orientation, size.x, size.y);
   }
   const int exif_w = spec.get_int_attribute("Exif:PixelXDimension", 0);
   const int exif_h = spec.get_int_attribute("Exif:PixelYDimension", 0);
@@ -350,7 +351,7 @@ void WriteImage(const fs::path& path, const Image& image, bool full_float) {
     byte_data.resize(pixel_count * channels);
     for (size_t p = 0; p < pixel_count; ++p) {
       for (int c = 0; c < channels; ++c) {
-        byte_data[p * channels + c] = Encode8(image.pixels[p * image.channels + c], c == alpha);
+        byte_data[p * channels + c] = EncodeSrgb8(image.pixels[p * image.channels + c], c == alpha);
       }
     }
     data = byte_data.data();

@@ -1,5 +1,8 @@
 #include "relume/light.h"
 
+#include <algorithm>
+#include <set>
+
 #include "relume/error.h"
 #include "relume/json_io.h"
 
@@ -7,10 +10,14 @@ namespace relume {
 
 const char* LightTypeName(LightType type) {
   switch (type) {
-    case LightType::kFlash: return "flash";
-    case LightType::kPoint: return "point";
-    case LightType::kArea: return "area";
-    case LightType::kEnvironment: return "environment";
+    case LightType::kFlash:
+      return "flash";
+    case LightType::kPoint:
+      return "point";
+    case LightType::kArea:
+      return "area";
+    case LightType::kEnvironment:
+      return "environment";
   }
   return "unknown";
 }
@@ -54,7 +61,8 @@ Light ParseLight(const std::string& name, const Json& json, const std::filesyste
       Fail("{}: degenerate area light", where);
     }
     light.normal = glm::normalize(light.normal);
-    light.u_axis = glm::normalize(light.u_axis - light.normal * glm::dot(light.u_axis, light.normal));
+    light.u_axis =
+        glm::normalize(light.u_axis - light.normal * glm::dot(light.u_axis, light.normal));
   } else if (type == "environment") {
     light.type = LightType::kEnvironment;
     light.file = file.parent_path() / RequireString(json, "file", where);
@@ -68,20 +76,72 @@ Light ParseLight(const std::string& name, const Json& json, const std::filesyste
   return light;
 }
 
+LightRig ParseRig(const Json& json, size_t index, const std::vector<Light>& lights,
+                  const std::filesystem::path& file) {
+  if (!json.is_object()) Fail("{}: rig {} must be an object", file.string(), index);
+  LightRig rig;
+  rig.name = RequireString(json, "name", fmt::format("{} (rig {})", file.string(), index));
+  const std::string where = fmt::format("{} (rig \"{}\")", file.string(), rig.name);
+  const Json& members = RequireField(json, "lights", where);
+  if (!members.is_array() || members.empty()) {
+    Fail("{}: \"lights\" must be a non-empty array of light names", where);
+  }
+  for (const Json& member : members) {
+    std::string name;
+    LightRig::Member m;
+    if (member.is_string()) {
+      name = member.get<std::string>();
+    } else if (member.is_object()) {
+      name = RequireString(member, "light", where);
+      if (member.contains("scale")) m.scale = RequireNumber(member, "scale", where);
+    } else {
+      Fail("{}: a member must be a light name or {{\"light\": name, \"scale\": s}}", where);
+    }
+    if (!(m.scale >= 0 && m.scale < 1e12)) Fail("{}: scale of \"{}\" must be >= 0", where, name);
+    const auto it = std::find_if(lights.begin(), lights.end(),
+                                 [&](const Light& light) { return light.name == name; });
+    if (it == lights.end()) Fail("{}: no light named \"{}\" in the file", where, name);
+    m.light = size_t(it - lights.begin());
+    rig.members.push_back(m);
+  }
+  return rig;
+}
+
+// Names become file names (<view>_<name>.exr): unique, and safe in a path.
+void CheckName(const std::string& name, const std::string& what, const std::filesystem::path& file,
+               std::set<std::string>* seen) {
+  if (name.empty() || name.find_first_of("/\\") != std::string::npos || name == "." ||
+      name == "..") {
+    Fail("{}: {} name \"{}\" cannot be a file name", file.string(), what, name);
+  }
+  if (!seen->insert(name).second) {
+    Fail("{}: the name \"{}\" is used twice (lights and rigs need unique names)", file.string(),
+         name);
+  }
+}
+
 }  // namespace
 
-std::vector<Light> ReadLights(const std::filesystem::path& path) {
+LightSetup ReadLightSetup(const std::filesystem::path& path) {
   const Json json = ReadJsonFile(path);
-  std::vector<Light> lights;
+  LightSetup setup;
+  std::vector<Light>& lights = setup.lights;
   if (json.is_object() && json.contains("lights")) {
     const Json& list = json["lights"];
     if (!list.is_array()) Fail("{}: \"lights\" must be an array", path.string());
     for (size_t i = 0; i < list.size(); ++i) {
-      const std::string name = list[i].is_object() && list[i].contains("name") &&
-                                       list[i]["name"].is_string()
-                                   ? list[i]["name"].get<std::string>()
-                                   : fmt::format("light{}", i);
+      const std::string name =
+          list[i].is_object() && list[i].contains("name") && list[i]["name"].is_string()
+              ? list[i]["name"].get<std::string>()
+              : fmt::format("light{}", i);
       lights.push_back(ParseLight(name, list[i], path));
+    }
+    if (json.contains("rigs")) {
+      const Json& rigs = json["rigs"];
+      if (!rigs.is_array()) Fail("{}: \"rigs\" must be an array", path.string());
+      for (size_t i = 0; i < rigs.size(); ++i) {
+        setup.rigs.push_back(ParseRig(rigs[i], i, lights, path));
+      }
     }
   } else if (json.is_object()) {
     for (const auto& [name, value] : json.items()) lights.push_back(ParseLight(name, value, path));
@@ -89,7 +149,14 @@ std::vector<Light> ReadLights(const std::filesystem::path& path) {
     Fail("{}: expected a JSON object of lights", path.string());
   }
   if (lights.empty()) Fail("{}: holds no lights", path.string());
-  return lights;
+  std::set<std::string> names;
+  for (const Light& light : lights) CheckName(light.name, "light", path, &names);
+  for (const LightRig& rig : setup.rigs) CheckName(rig.name, "rig", path, &names);
+  return setup;
+}
+
+std::vector<Light> ReadLights(const std::filesystem::path& path) {
+  return ReadLightSetup(path).lights;
 }
 
 }  // namespace relume

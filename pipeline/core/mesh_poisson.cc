@@ -22,14 +22,8 @@ namespace relume {
 namespace {
 
 fs::path Which(const std::string& name) {
-  if (name.find('/') != std::string::npos) return name;
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    const fs::path candidate = fs::path(dir) / name;
-    if (access(candidate.c_str(), X_OK) == 0) return candidate;
-  }
+  const fs::path found = FindProgram(name);
+  if (!found.empty()) return found;
   Fail(
       "cannot find the '{}' program in PATH (COLMAP's poisson_mesher builds the surface; "
       "install colmap)",

@@ -1,5 +1,11 @@
 #include "relume/relight_job.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "relume/error.h"
+#include "relume/files.h"
+
 namespace relume {
 
 void RenderFlags::Declare(CLI::App& app) {
@@ -49,14 +55,80 @@ Json RenderFlags::ToJson() const {
           {"indirect_samples", o.indirect_samples}};
 }
 
-void WriteRendering(const std::filesystem::path& dir, const std::string& stem, const Image& rgba) {
-  WriteImage(dir / (stem + ".exr"), rgba);
-  // The PNG is for looking at: opaque, so an environment stays visible behind the object.
-  Image rgb(rgba.width, rgba.height, 3);
-  for (int y = 0; y < rgba.height; ++y) {
-    for (int x = 0; x < rgba.width; ++x) rgb.SetRgb(x, y, rgba.Rgb(x, y));
+void DisplayFlags::Declare(CLI::App& app) {
+  app.add_option("--exposure", options.exposure,
+                 "Exposure in EV (stops): scales the EXR and the PNG by 2^EV")
+      ->capture_default_str();
+  app.add_option("--tone-map", tone_map,
+                 "PNG and video tone curve: srgb (clip, as a camera JPEG) or filmic (ACES)")
+      ->capture_default_str();
+  app.add_flag("--transparent", options.transparent,
+               "Transparent background: no environment behind the object, PNG with alpha");
+}
+
+DisplayOptions DisplayFlags::Resolve() const {
+  DisplayOptions resolved = options;
+  resolved.curve = ParseToneCurve(tone_map);
+  resolved.Check();
+  return resolved;
+}
+
+Json DisplayFlags::ToJson() const {
+  const DisplayOptions o = Resolve();
+  return {{"exposure", o.exposure}, {"tone_map", tone_map}, {"transparent", o.transparent}};
+}
+
+std::vector<LightRig> RenderedRigs(const LightSetup& setup, const std::vector<std::string>& only) {
+  std::vector<LightRig> all;
+  for (size_t i = 0; i < setup.lights.size(); ++i) {
+    all.push_back({setup.lights[i].name, {{i, 1.0}}});
   }
-  WriteImage(dir / (stem + ".png"), rgb);
+  all.insert(all.end(), setup.rigs.begin(), setup.rigs.end());
+  if (only.empty()) return all;
+  std::vector<LightRig> chosen;
+  for (const std::string& name : only) {
+    const auto it =
+        std::find_if(all.begin(), all.end(), [&](const LightRig& rig) { return rig.name == name; });
+    if (it == all.end()) {
+      std::string names;
+      for (const LightRig& rig : all) names += (names.empty() ? "" : ", ") + rig.name;
+      Fail("--only: no light or rig named \"{}\" (there are: {})", name, names);
+    }
+    chosen.push_back(*it);
+  }
+  return chosen;
+}
+
+Image RenderRig(const Renderer& renderer, const Camera& view, const LightSetup& setup,
+                const LightRig& rig, const RenderOptions& options) {
+  Image sum;
+  for (const LightRig::Member& member : rig.members) {
+    const Image image = renderer.Render(view, setup.lights.at(member.light), options);
+    if (sum.Empty()) {
+      sum = Image(image.width, image.height, 4);
+      for (size_t p = 3; p < image.pixels.size(); p += 4) sum.pixels[p] = image.pixels[p];
+    }
+    // Light adds: colour sums; the coverage is the object's, the same under every light.
+    for (size_t p = 0; p < image.pixels.size(); ++p) {
+      if (p % 4 != 3) sum.pixels[p] += float(member.scale) * image.pixels[p];
+    }
+  }
+  return sum;
+}
+
+void WriteRendering(const fs::path& dir, const std::string& stem, const Image& rgba,
+                    const DisplayOptions& display) {
+  if (display.exposure == 0) {
+    WriteImage(dir / (stem + ".exr"), rgba);
+  } else {
+    Image exposed = rgba;
+    const float scale = float(std::exp2(display.exposure));
+    for (size_t p = 0; p < exposed.pixels.size(); ++p) {
+      if (p % 4 != 3) exposed.pixels[p] *= scale;
+    }
+    WriteImage(dir / (stem + ".exr"), exposed);
+  }
+  WriteImage(dir / (stem + ".png"), ToDisplay(rgba, display));
 }
 
 }  // namespace relume

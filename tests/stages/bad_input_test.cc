@@ -404,5 +404,43 @@ TEST_F(BadLightsTest, AreaLightWithoutTangentFrame) {
   EXPECT_TRUE(Mentions(r, "degenerate area light")) << r.output;
 }
 
+// A rig naming a light the file does not have: the file and the rig are named.
+TEST_F(BadLightsTest, RigWithUnknownLight) {
+  WriteJsonFileAtomic(
+      dir_ / "lights.json",
+      {{"lights",
+        {{{"name", "key"}, {"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}}}},
+       {"rigs", {{{"name", "duo"}, {"lights", {"key", "fill"}}}}}});
+  const Result r = Relight(dir_ / "lights.json");
+  ExpectFailure(r, "lights.json");
+  EXPECT_TRUE(Mentions(r, "rig \"duo\"")) << r.output;
+  EXPECT_TRUE(Mentions(r, "fill")) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// Two lights of one name would write one file over the other.
+TEST_F(BadLightsTest, DuplicateLightNames) {
+  const Json key = {{"name", "key"}, {"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}};
+  WriteJsonFileAtomic(dir_ / "lights.json", {{"lights", {key, key}}});
+  const Result r = Relight(dir_ / "lights.json");
+  ExpectFailure(r, "lights.json");
+  EXPECT_TRUE(Mentions(r, "used twice")) << r.output;
+}
+
+// --video without ffmpeg is refused before anything is rendered.
+TEST_F(BadLightsTest, VideoWithoutFfmpeg) {
+  const Json key = {{"name", "key"}, {"type", "point"}, {"position", {0, 0, 1}}, {"intensity", 1}};
+  WriteJsonFileAtomic(dir_ / "lights.json", {{"lights", {key}}});
+  const Result r =
+      testing::Shell("PATH=" + testing::Quote((dir_ / "empty-path").string()) + " " +
+                         testing::Quote((testing::BinDir() / "relume_relight").string()) +
+                         " --bundle " + testing::Quote((BaseWorkspace() / "bundle").string()) +
+                         " --out " + testing::Quote((dir_ / "out").string()) + " --lights " +
+                         testing::Quote((dir_ / "lights.json").string()) + " --orbit 4 --video",
+                     dir_);
+  ExpectFailure(r, "ffmpeg");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 }  // namespace
 }  // namespace relume
