@@ -20,7 +20,10 @@ struct Image {
   bool Empty() const { return pixels.empty(); }
   float& At(int x, int y, int c) { return pixels[(size_t(y) * width + x) * channels + c]; }
   float At(int x, int y, int c) const { return pixels[(size_t(y) * width + x) * channels + c]; }
-  glm::vec3 Rgb(int x, int y) const;
+  glm::vec3 Rgb(int x, int y) const {  // inline: the inner loop of every lookup
+    const float* p = &pixels[(size_t(y) * width + x) * channels];
+    return channels >= 3 ? glm::vec3(p[0], p[1], p[2]) : glm::vec3(p[0]);
+  }
   void SetRgb(int x, int y, const glm::vec3& rgb);
   // Bilinear lookup at a continuous pixel position (pixel centres at +0.5), clamped to edges.
   glm::vec3 BilinearRgb(double x, double y) const;

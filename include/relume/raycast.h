@@ -40,4 +40,8 @@ class RayScene {
   float epsilon_ = 1e-5f;
 };
 
+// Rays (first-hit and occlusion queries) the calling thread has traced so far, through any
+// RayScene: a difference over a piece of work done on one thread counts that work's rays.
+uint64_t ThreadRayCount();
+
 }  // namespace relume

@@ -36,6 +36,13 @@ struct RenderOptions {
   void Check() const;
 };
 
+// What one Render call did: for benchmarks and progress.
+struct RenderStats {
+  double seconds = 0;        // wall time, with any per-light cache entries built on the way
+  uint64_t camera_rays = 0;  // primary rays
+  uint64_t rays = 0;         // every Embree query of the frame, the caches' included
+};
+
 class Renderer {
  public:
   explicit Renderer(const Bundle& bundle);
@@ -43,7 +50,8 @@ class Renderer {
 
   // Renders linear RGBA (alpha = coverage) at the camera's size. A flash light is placed at
   // `view`'s flash position using the bundle's calibration.
-  Image Render(const Camera& view, const Light& light, const RenderOptions& options) const;
+  Image Render(const Camera& view, const Light& light, const RenderOptions& options,
+               RenderStats* stats = nullptr) const;
 
  private:
   struct Impl;

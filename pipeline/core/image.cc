@@ -174,11 +174,6 @@ Image::Image(int w, int h, int c, float fill)
       channels(c),
       pixels(size_t(std::max(w, 0)) * std::max(h, 0) * std::max(c, 0), fill) {}
 
-glm::vec3 Image::Rgb(int x, int y) const {
-  const float* p = &pixels[(size_t(y) * width + x) * channels];
-  return channels >= 3 ? glm::vec3(p[0], p[1], p[2]) : glm::vec3(p[0]);
-}
-
 void Image::SetRgb(int x, int y, const glm::vec3& rgb) {
   float* p = &pixels[(size_t(y) * width + x) * channels];
   if (channels >= 3) {

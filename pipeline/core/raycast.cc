@@ -88,8 +88,16 @@ RayScene::RayScene(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
 
 RayScene::~RayScene() = default;
 
+namespace {
+// Per thread, so counting costs no synchronisation; see ThreadRayCount().
+thread_local uint64_t t_rays_traced = 0;
+}  // namespace
+
+uint64_t ThreadRayCount() { return t_rays_traced; }
+
 RayHit RayScene::Intersect(const glm::vec3& origin, const glm::vec3& direction, float t_near,
                            float t_far) const {
+  ++t_rays_traced;
   RTCRayHit query;
   query.ray.org_x = origin.x;
   query.ray.org_y = origin.y;
@@ -121,6 +129,7 @@ RayHit RayScene::Intersect(const glm::vec3& origin, const glm::vec3& direction, 
 
 bool RayScene::Occluded(const glm::vec3& origin, const glm::vec3& direction, float t_near,
                         float t_far) const {
+  ++t_rays_traced;
   RTCRay ray;
   ray.org_x = origin.x;
   ray.org_y = origin.y;

@@ -1,6 +1,8 @@
 #include "relume/render.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 
 #include <tbb/blocked_range.h>
@@ -484,8 +486,10 @@ struct Renderer::Impl {
 Renderer::Renderer(const Bundle& bundle) : impl_(std::make_unique<Impl>(bundle)) {}
 Renderer::~Renderer() = default;
 
-Image Renderer::Render(const Camera& view, const Light& light, const RenderOptions& o) const {
+Image Renderer::Render(const Camera& view, const Light& light, const RenderOptions& o,
+                       RenderStats* stats) const {
   o.Check();
+  const auto start = std::chrono::steady_clock::now();
   if (light.type == LightType::kEnvironment && !light.environment) {
     Fail("light \"{}\": environment map not loaded", light.name);
   }
@@ -496,14 +500,19 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   const bool cached = light.type == LightType::kEnvironment || light.type == LightType::kArea;
   RenderOptions fitted = o;
   fitted.method = RenderMethod::kFitted;
+  const IrradianceCache* cache = cached ? &impl_->CacheFor(light, o) : nullptr;
+  const IrradianceCache* fitted_cache =
+      cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr;
+  std::atomic<uint64_t> rays{0};
   const Impl::Frame frame{view,
                           light,
                           o,
                           fitted,
-                          cached ? &impl_->CacheFor(light, o) : nullptr,
-                          cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr,
+                          cache,
+                          fitted_cache,
                           std::max(1, o.environment_samples / (grid * grid))};
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
+    const uint64_t rays_before = ThreadRayCount();
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < width; ++x) {
         Random rng(o.seed, uint64_t(y) * width + x);
@@ -527,7 +536,14 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
         image.At(x, y, 3) = alpha / total;
       }
     }
+    rays += ThreadRayCount() - rays_before;
   });
+  if (stats != nullptr) {
+    const auto end = std::chrono::steady_clock::now();
+    stats->seconds = std::chrono::duration<double>(end - start).count();
+    stats->camera_rays = uint64_t(width) * uint64_t(height) * uint64_t(grid * grid);
+    stats->rays = rays;
+  }
   return image;
 }
 

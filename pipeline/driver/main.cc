@@ -93,17 +93,10 @@ int Validate(const std::string& bundle) {
 int main(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   // Tools that are stage executables of their own: forward the arguments untouched.
-  const std::vector<std::string> tools = {"evaluate",
-                                          "evaluate-cameras",
-                                          "evaluate-geometry",
-                                          "relight",
-                                          "report",
-                                          "sfm",
-                                          "mesh",
-                                          "separate",
-                                          "fit",
-                                          "bake",
-                                          "export"};
+  const std::vector<std::string> tools = {"evaluate", "evaluate-cameras", "evaluate-geometry",
+                                          "relight",  "report",           "sfm",
+                                          "mesh",     "separate",         "fit",
+                                          "bake",     "export",           "benchmark-render"};
   if (argc >= 2 && std::find(tools.begin(), tools.end(), argv[1]) != tools.end()) {
     try {
       std::vector<std::string> args(argv + 2, argv + argc);
@@ -152,7 +145,7 @@ int main(int argc, char** argv) {
   validate->add_option("bundle", bundle, "Bundle folder")->required();
   app.footer(
       "Other commands: relume config|evaluate|evaluate-cameras|evaluate-geometry|relight|report|"
-      "sfm|mesh|separate|fit|bake|export --help");
+      "sfm|mesh|separate|fit|bake|export|benchmark-render --help");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
