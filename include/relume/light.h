@@ -15,6 +15,7 @@
 namespace relume {
 
 enum class LightType { kFlash, kPoint, kArea, kEnvironment };
+enum class AreaShape { kRectangle, kDisk };
 
 struct Light {
   std::string name;
@@ -22,14 +23,23 @@ struct Light {
   // point
   glm::dvec3 position{0.0};
   double intensity = 0.0;
-  // area (one-sided rectangle, uniform radiance)
+  // area (one-sided rectangle or disk, uniform radiance, emitting along `normal`)
+  AreaShape shape = AreaShape::kRectangle;
   glm::dvec3 center{0.0}, normal{0.0, 0.0, -1.0}, u_axis{1.0, 0.0, 0.0};
-  glm::dvec2 size{0.0};
+  glm::dvec2 size{0.0};  // rectangle: along u_axis and normal x u_axis; disk: the diameter twice
   double radiance = 0.0;
   // environment
   std::filesystem::path file;
   double strength = 1.0;
   std::shared_ptr<const EnvironmentMap> environment;
+
+  // Area lights: the emitting area (m²); a uniformly distributed point on it from a point of
+  // the unit square (stratification is kept: the disk uses Shirley's concentric map); and
+  // where the ray x + t l meets the emitter's plane from its front, with `edge` the position
+  // in half-sizes (rectangle: the larger of |u|, |w|; disk: the radius), <= 1 on the light.
+  double Area() const;
+  glm::vec3 AreaPoint(glm::vec2 unit) const;
+  bool HitArea(const glm::vec3& x, const glm::vec3& l, float* distance, float* edge) const;
 };
 
 const char* LightTypeName(LightType type);

@@ -8,8 +8,8 @@
 
 namespace relume {
 
-IrradianceCache::IrradianceCache(const TexelAtlas& atlas, const RayScene& scene,
-                                 const Light& light, int samples, bool shadows,
+IrradianceCache::IrradianceCache(const TexelAtlas& atlas, const RayScene& scene, const Light& light,
+                                 int samples, bool shadows,
                                  const std::vector<glm::vec3>* shading_normals)
     : atlas_(atlas),
       scene_(scene),
@@ -43,16 +43,14 @@ glm::vec3 IrradianceCache::Compute(int texel) const {
   LightSamplers seq(&rng);
   glm::vec3 sum(0.0f);
   if (light_.type == LightType::kArea) {
-    // Stratified points on the rectangle: E = ∫ L cosθ_l cosθ_s / r² V dA.
-    const glm::vec3 c(light_.center), ln(light_.normal), u(light_.u_axis);
-    const glm::vec3 w = glm::cross(ln, u);
+    // Stratified points on the light: E = ∫ L cosθ_l cosθ_s / r² V dA.
+    const glm::vec3 ln(light_.normal);
     const int grid = std::max(1, int(std::sqrt(float(samples_))));
-    const float area = float(light_.size.x * light_.size.y);
+    const float area = float(light_.Area());
     for (int j = 0; j < grid; ++j) {
       for (int i = 0; i < grid; ++i) {
         const glm::vec2 r = seq.light.Next();
-        const glm::vec3 p = c + ((i + r.x) / grid - 0.5f) * float(light_.size.x) * u +
-                            ((j + r.y) / grid - 0.5f) * float(light_.size.y) * w;
+        const glm::vec3 p = light_.AreaPoint({(i + r.x) / grid, (j + r.y) / grid});
         const glm::vec3 to = p - x;
         const float d2 = glm::dot(to, to);
         const glm::vec3 l = to / std::sqrt(d2);

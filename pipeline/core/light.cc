@@ -1,12 +1,54 @@
 #include "relume/light.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
+
+#include "relume/brdf.h"
 
 #include "relume/error.h"
 #include "relume/json_io.h"
 
 namespace relume {
+
+double Light::Area() const {
+  return shape == AreaShape::kDisk ? kPi * 0.25 * size.x * size.x : size.x * size.y;
+}
+
+glm::vec3 Light::AreaPoint(glm::vec2 unit) const {
+  const glm::vec3 u(u_axis), w = glm::cross(glm::vec3(normal), glm::vec3(u_axis));
+  glm::vec2 p = unit - 0.5f;  // in [-1/2, 1/2]^2, in sizes
+  if (shape == AreaShape::kDisk) {
+    // Shirley–Chiu concentric map of the square onto the disk of radius 1/2.
+    const glm::vec2 a = 2.0f * p;
+    if (a.x == 0 && a.y == 0) return glm::vec3(center);
+    float r, phi;
+    if (std::abs(a.x) > std::abs(a.y)) {
+      r = a.x;
+      phi = float(kPi) / 4 * (a.y / a.x);
+    } else {
+      r = a.y;
+      phi = float(kPi) / 2 - float(kPi) / 4 * (a.x / a.y);
+    }
+    p = 0.5f * r * glm::vec2(std::cos(phi), std::sin(phi));
+  }
+  return glm::vec3(center) + p.x * float(size.x) * u + p.y * float(size.y) * w;
+}
+
+bool Light::HitArea(const glm::vec3& x, const glm::vec3& l, float* distance, float* edge) const {
+  const glm::vec3 c(center), ln(normal), u(u_axis);
+  const float denom = -glm::dot(l, ln);
+  if (denom <= 1e-6f) return false;  // parallel, or from behind: one-sided
+  const float t = glm::dot(x - c, ln) / denom;
+  if (t <= 0) return false;
+  const glm::vec3 p = x + t * l - c;
+  const float eu = glm::dot(p, u) / (0.5f * float(size.x));
+  const float ew = glm::dot(p, glm::cross(ln, u)) / (0.5f * float(size.y));
+  *distance = t;
+  *edge = shape == AreaShape::kDisk ? std::sqrt(eu * eu + ew * ew)
+                                    : std::max(std::abs(eu), std::abs(ew));
+  return true;
+}
 
 const char* LightTypeName(LightType type) {
   switch (type) {
@@ -38,17 +80,29 @@ Light ParseLight(const std::string& name, const Json& json, const std::filesyste
     if (light.intensity < 0) Fail("{}: intensity must not be negative", where);
   } else if (type == "area") {
     light.type = LightType::kArea;
-    if (json.contains("shape") && json["shape"] != "rectangle") {
-      Fail("{}: only rectangular area lights are supported", where);
+    const std::string shape = json.contains("shape") ? RequireString(json, "shape", where) : "";
+    if (shape != "" && shape != "rectangle" && shape != "disk") {
+      Fail("{}: unknown area light shape \"{}\" (rectangle or disk)", where, shape);
     }
+    light.shape = shape == "disk" ? AreaShape::kDisk : AreaShape::kRectangle;
     light.center = RequireVec3(json, "center", where);
     light.normal = RequireVec3(json, "normal", where);
-    light.u_axis = RequireVec3(json, "u_axis", where);
-    const Json& size = RequireField(json, "size_m", where);
-    if (!size.is_array() || size.size() != 2 || !size[0].is_number() || !size[1].is_number()) {
-      Fail("{}: size_m must be [along u, along normal x u]", where);
+    if (light.shape == AreaShape::kDisk) {
+      // A disk needs no orientation in its plane: any axis across the normal will do.
+      const double diameter = RequireNumber(json, "diameter_m", where);
+      light.size = {diameter, diameter};
+      light.u_axis = json.contains("u_axis") ? RequireVec3(json, "u_axis", where)
+                     : std::abs(light.normal.x) < 0.9 * glm::length(light.normal)
+                         ? glm::cross(light.normal, glm::dvec3(1, 0, 0))
+                         : glm::cross(light.normal, glm::dvec3(0, 1, 0));
+    } else {
+      light.u_axis = RequireVec3(json, "u_axis", where);
+      const Json& size = RequireField(json, "size_m", where);
+      if (!size.is_array() || size.size() != 2 || !size[0].is_number() || !size[1].is_number()) {
+        Fail("{}: size_m must be [along u, along normal x u]", where);
+      }
+      light.size = {size[0].get<double>(), size[1].get<double>()};
     }
-    light.size = {size[0].get<double>(), size[1].get<double>()};
     light.radiance = RequireNumber(json, "radiance", where);
     // u_axis along the normal would leave no tangent frame (NaN after normalising); 1e400
     // parses as an infinite size.

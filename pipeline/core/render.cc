@@ -233,23 +233,6 @@ struct Renderer::Impl {
     return e;
   }
 
-  // Where direction l from x meets the one-sided rectangle, as (hit, offsets along u and w
-  // in half-sizes); the light emits along its normal.
-  static bool HitRectangle(const Light& light, const glm::vec3& x, const glm::vec3& l,
-                           float* distance, float* edge) {
-    const glm::vec3 c(light.center), ln(light.normal), u(light.u_axis);
-    const float denom = -glm::dot(l, ln);
-    if (denom <= 1e-6f) return false;
-    const float t = glm::dot(x - c, ln) / denom;
-    if (t <= 0) return false;
-    const glm::vec3 p = x + t * l - c;
-    const float eu = std::abs(glm::dot(p, u)) / (0.5f * float(light.size.x));
-    const float ew = std::abs(glm::dot(p, glm::cross(ln, u))) / (0.5f * float(light.size.y));
-    *distance = t;
-    *edge = std::max(eu, ew);
-    return true;
-  }
-
   // A light seen along a direction: its radiance (zero where the direction misses it), the
   // density with which the light's own sampler picks that direction, and how far a shadow ray
   // must stay free.
@@ -303,31 +286,25 @@ struct Renderer::Impl {
       // smooth fall-off just outside its edges so photos do not switch off abruptly.
       return diffuse + ReflectedSamples(s, fp, [&](const glm::vec3& l) {
                float t, edge;
-               if (!HitRectangle(light, s.x, l, &t, &edge)) return glm::vec3(0.0f);
+               if (!light.HitArea(s.x, l, &t, &edge)) return glm::vec3(0.0f);
                const float outside = std::max(0.0f, edge - 1.0f);
                return glm::vec3(float(light.radiance) * std::exp(-outside * outside * 8.0f));
              });
     }
-    // Fitted specular: the rectangle's radiance where a sampled direction meets it.
+    // Fitted specular: the light's radiance where a sampled direction meets it.
     const glm::vec3 ln(light.normal);
-    const float area = float(light.size.x * light.size.y);
-    return diffuse +
-           SampledSpecular(
-               s, samples, seq, o,
-               [&](glm::vec2 r) {
-                 const glm::vec3 p =
-                     glm::vec3(light.center) +
-                     (r.x - 0.5f) * float(light.size.x) * glm::vec3(light.u_axis) +
-                     (r.y - 0.5f) * float(light.size.y) * glm::cross(ln, glm::vec3(light.u_axis));
-                 return glm::normalize(p - s.x);
-               },
-               [&](const glm::vec3& l) {
-                 float t, edge;
-                 if (!HitRectangle(light, s.x, l, &t, &edge) || edge > 1.0f) return LightQuery{};
-                 // Area density t^2 / (A cos) converted to solid angle.
-                 return LightQuery{glm::vec3(float(light.radiance)),
-                                   t * t / (area * -glm::dot(ln, l)), t * 0.999f};
-               });
+    const float area = float(light.Area());
+    return diffuse + SampledSpecular(
+                         s, samples, seq, o,
+                         [&](glm::vec2 r) { return glm::normalize(light.AreaPoint(r) - s.x); },
+                         [&](const glm::vec3& l) {
+                           float t, edge;
+                           if (!light.HitArea(s.x, l, &t, &edge) || edge > 1.0f)
+                             return LightQuery{};
+                           // Area density t^2 / (A cos) converted to solid angle.
+                           return LightQuery{glm::vec3(float(light.radiance)),
+                                             t * t / (area * -glm::dot(ln, l)), t * 0.999f};
+                         });
   }
 
   glm::vec3 ShadeEnvironment(const SurfacePoint& s, const TexelFootprint& fp,
@@ -355,9 +332,14 @@ struct Renderer::Impl {
   }
 
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
-    const std::string key =
-        fmt::format("{}/{}/{}/{}/{}", light.name, LightTypeName(light.type), o.shadows,
-                    o.irradiance_samples, RenderMethodName(o.method));
+    // Everything the cached irradiance depends on: two lights of one name (a file edited
+    // between renders, or a test) must not share a cache.
+    const std::string key = fmt::format(
+        "{}/{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
+        LightTypeName(light.type), o.shadows, o.irradiance_samples, RenderMethodName(o.method),
+        int(light.shape), light.center.x, light.center.y, light.center.z, light.normal.x,
+        light.normal.y, light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z,
+        light.size.x, light.size.y, light.radiance, light.file.string(), light.strength);
     std::lock_guard<std::mutex> lock(cache_mutex);
     auto& cache = caches[key];
     if (!cache) {

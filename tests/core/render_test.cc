@@ -229,6 +229,46 @@ TEST(Render, OneBounceMatchesQuadrature) {
   EXPECT_NEAR(ibr - without, expected_indirect, 0.08 * expected_indirect);
 }
 
+// E = π L F for a uniform emitter; F from a point under the centre of a disk of radius R at
+// height h is R²/(R²+h²), and of a square of side a four corner rectangles of a/2 (the
+// standard form factor to a parallel rectangle from a point under its corner).
+TEST(Render, AreaLightsOnDiffusePlaneMatchClosedForms) {
+  const Bundle bundle = PlaneBundle(false);
+  const Renderer renderer(bundle);
+  const Camera view = DownCamera();
+  const glm::dvec3 x = CentreHit(view);
+  const double h = 0.5, radiance = 10.0;
+  Light light;
+  light.name = "box";
+  light.type = LightType::kArea;
+  light.center = x + glm::dvec3(0, 0, h);
+  light.normal = {0, 0, -1};
+  light.u_axis = {1, 0, 0};
+  light.radiance = radiance;
+  auto corner = [&](double a, double b) {
+    const double X = a / h, Y = b / h;
+    return (X / std::sqrt(1 + X * X) * std::atan(Y / std::sqrt(1 + X * X)) +
+            Y / std::sqrt(1 + Y * Y) * std::atan(X / std::sqrt(1 + Y * Y))) /
+           (2 * kPi);
+  };
+  for (const AreaShape shape : {AreaShape::kRectangle, AreaShape::kDisk}) {
+    light.shape = shape;
+    light.size = {0.4, 0.4};
+    const double form_factor =
+        shape == AreaShape::kDisk ? 0.04 / (0.04 + h * h) : 4 * corner(0.2, 0.2);
+    const double expected = kPi * radiance * form_factor * kRho / kPi;
+    for (RenderMethod method : {RenderMethod::kFitted, RenderMethod::kIbr}) {
+      SCOPED_TRACE(std::string(RenderMethodName(method)) +
+                   (shape == AreaShape::kDisk ? " disk" : " rectangle"));
+      RenderOptions o = Options(method);
+      o.irradiance_samples = 4096;
+      o.bounces = 0;
+      const glm::dvec3 c = CentreMean(renderer.Render(view, light, o), 2);
+      EXPECT_NEAR(c.y, expected, 0.01 * expected);
+    }
+  }
+}
+
 TEST(Render, RejectsBadOptions) {
   const Bundle bundle = PlaneBundle(false);
   const Renderer renderer(bundle);
