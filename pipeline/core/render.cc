@@ -15,6 +15,7 @@
 #include "relume/irradiance_cache.h"
 #include "relume/sampling.h"
 #include "relume/separation.h"
+#include "relume/visibility_mask.h"
 
 namespace relume {
 
@@ -111,6 +112,7 @@ struct Renderer::Impl {
   const Bundle& bundle;
   RayScene scene;
   std::vector<PhotoGeometry> photos;
+  VisibilityMask visibility;  // for ibr's reflected directions, filled on first use
 
   mutable std::mutex cache_mutex;
   mutable std::map<std::string, std::unique_ptr<IrradianceCache>> caches;
@@ -121,7 +123,10 @@ struct Renderer::Impl {
   bool refined_normals = false;  // false: the map is the mesh's normals; shade with the mesh's
 
   explicit Impl(const Bundle& b)
-      : bundle(b), scene(b.mesh), photos(PhotoGeometries(b.cameras, b.flash)) {
+      : bundle(b),
+        scene(b.mesh),
+        photos(PhotoGeometries(b.cameras, b.flash)),
+        visibility(b.atlas, scene) {
     fitted_normals = b.atlas.normals;
     const Image& map = b.maps.normal;
     if (map.width != b.atlas.resolution || map.height != b.atlas.resolution || map.channels < 3) {
@@ -147,8 +152,8 @@ struct Renderer::Impl {
 
   // --- image-based (METHOD §4–5) -------------------------------------------------------
 
-  // Calls fn(bilinear weight, halfway vector h_i, microfacet sample M_i) for every photo
-  // sample of the texels under the footprint.
+  // Calls fn(bilinear weight, halfway vector h_i, microfacet sample M_i, texel) for every
+  // photo sample of the texels under the footprint.
   template <typename Fn>
   void ForEachSample(const TexelFootprint& fp, const Fn& fn) const {
     for (int k = 0; k < fp.count; ++k) {
@@ -158,7 +163,7 @@ struct Renderer::Impl {
       const Observation* obs = bundle.ibr_samples.Begin(t);
       const size_t count = bundle.ibr_samples.CountAt(t);
       for (size_t i = 0; i < count; ++i) {
-        fn(fp.weight[k], ObservationGeometry(tx, tn, photos[obs[i].photo]).h, obs[i].radiance);
+        fn(fp.weight[k], ObservationGeometry(tx, tn, photos[obs[i].photo]).h, obs[i].radiance, t);
       }
     }
   }
@@ -167,7 +172,7 @@ struct Renderer::Impl {
   glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent) const {
     glm::vec3 sum(0.0f);
     float total = 0.0f;
-    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& m) {
+    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& m, int) {
       const float c = std::min(std::max(0.0f, glm::dot(h, h_i)), 0.999999f);
       const float w = bilinear * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
       sum += w * m;
@@ -176,22 +181,24 @@ struct Renderer::Impl {
     return total > 0 ? sum / total : glm::vec3(0.0f);
   }
 
-  // Σ_i M_i L(l'_i) / Σ_i D(h_i), l'_i = v reflected across photo i's halfway vector (§5);
-  // D(h_i) = M_i / F0, on luminance.
+  // Σ_i M_i L(l'_i) V(l'_i) / Σ_i D(h_i), l'_i = v reflected across photo i's halfway vector
+  // (§5); D(h_i) = M_i / F0, on luminance. V, with shadows, from the texel's visibility mask:
+  // a shadowed direction brings no light but its sample still counts in the normalisation.
   template <typename RadianceFn>
-  glm::vec3 ReflectedSamples(const SurfacePoint& s, const TexelFootprint& fp,
+  glm::vec3 ReflectedSamples(const SurfacePoint& s, const TexelFootprint& fp, bool shadows,
                              const RadianceFn& radiance) const {
     const float f0 = glm::dot(s.material.specular_f0, kLuminance);
     if (f0 <= 1e-4f) return glm::vec3(0.0f);
     glm::vec3 sum(0.0f);
     float d_sum = 0.0f;
-    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& sample) {
+    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& sample, int t) {
       const glm::vec3 m = glm::max(sample, glm::vec3(0.0f));
       const float d = glm::dot(m, kLuminance) / f0;
       const glm::vec3 l = Reflect(s.v, h_i);
       if (d <= 0 || glm::dot(l, s.n) <= 0) return;
-      sum += bilinear * m * radiance(l);
       d_sum += bilinear * d;
+      if (shadows && !visibility.Visible(t, l)) return;
+      sum += bilinear * m * radiance(l);
     });
     return d_sum > 0 ? sum / d_sum : glm::vec3(0.0f);
   }
@@ -284,7 +291,7 @@ struct Renderer::Impl {
     if (o.method == RenderMethod::kIbr) {
       // METHOD §6: the light as a radiance function of direction, weight 1 on the light and a
       // smooth fall-off just outside its edges so photos do not switch off abruptly.
-      return diffuse + ReflectedSamples(s, fp, [&](const glm::vec3& l) {
+      return diffuse + ReflectedSamples(s, fp, o.shadows, [&](const glm::vec3& l) {
                float t, edge;
                if (!light.HitArea(s.x, l, &t, &edge)) return glm::vec3(0.0f);
                const float outside = std::max(0.0f, edge - 1.0f);
@@ -315,8 +322,8 @@ struct Renderer::Impl {
       // The paper's mip-level rule: filter to about the photos' angular density.
       const float level =
           std::ceil(0.5f * std::log2(float(env.Width()) * env.Height() / float(photos.size())));
-      return diffuse +
-             ReflectedSamples(s, fp, [&](const glm::vec3& l) { return env.Lookup(l, level); });
+      return diffuse + ReflectedSamples(s, fp, o.shadows,
+                                        [&](const glm::vec3& l) { return env.Lookup(l, level); });
     }
     // Fitted specular: the map's luminance as the light's sampling density.
     if (glm::dot(s.material.specular_f0, kLuminance) <= 0) return diffuse;

@@ -1,0 +1,47 @@
+// Per atlas texel, which directions of its upper hemisphere leave the object unoccluded: 64
+// cells of a hemispherical octahedral map in the texel's tangent frame, one Embree ray through
+// each cell's centre, computed on first use. The image-based method looks up here whether a
+// photo's reflected direction (METHOD §5) is shadowed: a shadow ray per photo sample per
+// pixel would cost a hundred rays a pixel.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "relume/raycast.h"
+#include "relume/texel_samples.h"
+
+namespace relume {
+
+class VisibilityMask {
+ public:
+  static constexpr int kSide = 8;  // cells per side of the octahedral square
+
+  VisibilityMask(const TexelAtlas& atlas, const RayScene& scene);
+
+  // Whether `direction` (world, unit) from atlas texel `texel` escapes; false below the
+  // texel's horizon. Thread-safe.
+  bool Visible(int texel, const glm::vec3& direction) const;
+
+  // The cell of a local direction (z along the normal, z >= 0), and a cell's centre direction.
+  static int Cell(const glm::vec3& local);
+  static glm::vec3 CellDirection(int cell);
+
+ private:
+  uint64_t Compute(int texel) const;
+
+  const TexelAtlas& atlas_;
+  const RayScene& scene_;
+  mutable std::vector<uint64_t> bits_;
+  mutable std::unique_ptr<std::atomic<uint8_t>[]> ready_;
+};
+
+// An orthonormal tangent frame (t, b) around unit `n` (Duff et al. 2017), continuous except
+// where n.z changes sign.
+void TangentFrame(const glm::vec3& n, glm::vec3* t, glm::vec3* b);
+
+}  // namespace relume
