@@ -62,7 +62,7 @@ glm::dvec3 PhotographersUp(const std::vector<Camera>& photos) {
   if (glm::length(mean_up) < 1e-9) mean_up = glm::dvec3(0, 0, 1);
   mean_up = glm::normalize(mean_up);
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter);
-  const Eigen::Vector3d values = eigen.eigenvalues();  // ascending
+  const Eigen::Vector3d& values = eigen.eigenvalues();  // ascending
   if (!(values[0] < 0.25 * values[1])) return mean_up;
   glm::dvec3 up(eigen.eigenvectors()(0, 0), eigen.eigenvectors()(1, 0), eigen.eigenvectors()(2, 0));
   up = glm::normalize(up);
