@@ -20,7 +20,6 @@ struct ViewFlags {
   std::vector<std::string> photos;
   int photo_views = 4;
   relume::OrbitOptions orbit;
-  bool orbit_given = false;
   int width = 0;
 
   void Declare(CLI::App& app) {
