@@ -19,8 +19,9 @@ struct ViewFlags {
   std::string views_file;
   std::vector<std::string> photos;
   int photo_views = 4;
+  int orbit_frames = 0;  // 0: no orbit
   relume::OrbitOptions orbit;
-  int width = 0;
+  int width = 0;  // 0: the views' own size
 
   void Declare(CLI::App& app) {
     app.add_option("--views", views_file,
@@ -32,35 +33,42 @@ struct ViewFlags {
     app.add_option("--photo-views", photo_views,
                    "Viewpoints: this many evenly spaced photo poses (the default)")
         ->capture_default_str();
-    app.add_option("--orbit", orbit.frames,
-                   "Viewpoints: a turntable of N frames around the object (orbit_0000, ...)");
+    app.add_option("--orbit", orbit_frames,
+                   "Viewpoints: a turntable of N frames around the object (orbit_0000, ...; "
+                   "0: none)");
     app.add_option("--orbit-elevation", orbit.elevation_deg,
                    "Orbit elevation in degrees (default: the photos' median)");
     app.add_option("--orbit-distance", orbit.distance,
                    "Orbit distance to the object's centre in metres (default: the photos' median)");
-    app.add_option("--width", width, "Render every view this many pixels wide (keeps the aspect)");
+    app.add_option("--width", width,
+                   "Render every view this many pixels wide, keeping the aspect (0: as given)");
   }
 
-  relume::CameraSet Resolve(CLI::App& app, const relume::Bundle& bundle) const {
-    const bool orbit_set = app.count("--orbit") > 0;
-    const int chosen = int(!views_file.empty()) + int(!photos.empty()) + int(orbit_set);
+  // By value, not by whether an option was typed: a shoot configuration passes every
+  // option, defaults included.
+  relume::CameraSet Resolve(const relume::Bundle& bundle) const {
+    const int chosen = int(!views_file.empty()) + int(!photos.empty()) + int(orbit_frames > 0);
     if (chosen > 1) relume::Fail("give one of --views, --photos and --orbit");
-    if (!orbit_set && (app.count("--orbit-elevation") || app.count("--orbit-distance"))) {
+    if (orbit_frames < 0) relume::Fail("--orbit must be a number of frames (0: none)");
+    if (orbit_frames == 0 && !(std::isnan(orbit.elevation_deg) && std::isnan(orbit.distance))) {
       relume::Fail("--orbit-elevation and --orbit-distance need --orbit N");
     }
+    relume::OrbitOptions orbit_options = orbit;
+    orbit_options.frames = orbit_frames;
     relume::CameraSet views = !views_file.empty() ? relume::ReadCameras(views_file)
                               : !photos.empty()   ? relume::NamedPhotoViews(bundle, photos)
-                              : orbit_set         ? relume::OrbitViews(bundle, orbit)
+                              : orbit_frames > 0  ? relume::OrbitViews(bundle, orbit_options)
                                                   : relume::PhotoViews(bundle, photo_views);
     if (views.cameras.empty()) relume::Fail("no viewpoints to render");
-    if (app.count("--width")) relume::ResizeViews(&views, width);
+    if (width < 0) relume::Fail("--width must be a number of pixels (0: as given)");
+    if (width > 0) relume::ResizeViews(&views, width);
     return views;
   }
 
   relume::Json ToJson() const {
     return {{"photos", photos},
             {"photo_views", photo_views},
-            {"orbit_frames", orbit.frames},
+            {"orbit_frames", orbit_frames},
             {"orbit_elevation_deg", std::isnan(orbit.elevation_deg) ? -999.0 : orbit.elevation_deg},
             {"orbit_distance", std::isnan(orbit.distance) ? -1.0 : orbit.distance},
             {"width", width}};
@@ -77,11 +85,9 @@ int main(int argc, char** argv) {
   relume::RenderFlags flags;
   relume::DisplayFlags display_flags;
   ViewFlags view_flags;
-  CLI::App* cli = nullptr;
   return relume::StageMain(
       "relight", argc, argv,
       [&](CLI::App& app) {
-        cli = &app;
         app.add_option("--bundle", bundle_dir, "Bundle folder");
         app.add_option("--out", out_dir, "Output folder");
         app.add_option(
@@ -132,7 +138,7 @@ int main(int argc, char** argv) {
         const relume::Bundle bundle = relume::ReadBundle(bundle_dir);
         const relume::LightSetup setup = relume::ReadLightSetup(lights_file);
         const std::vector<relume::LightRig> rigs = relume::RenderedRigs(setup, only);
-        const relume::CameraSet views = view_flags.Resolve(*cli, bundle);
+        const relume::CameraSet views = view_flags.Resolve(bundle);
         relume::fs::create_directories(out);
 
         std::vector<std::unique_ptr<relume::VideoWriter>> videos;

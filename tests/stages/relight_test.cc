@@ -132,5 +132,32 @@ TEST(Relight, TurntableBecomesAnMp4) {
   }
 }
 
+// Under `relume run` a stage receives every option of the shoot configuration, defaults
+// included (--orbit 0, --width 0, ...): relight must read them by value. The default views are
+// 4 photo poses.
+TEST(Relight, RunsAsAPipelineStageWithItsConfiguration) {
+  const fs::path dir = testing::TempDir("relight_stage");
+  const fs::path ws = dir / "ws";
+  fs::copy(BaseWorkspace(), ws, fs::copy_options::recursive);
+  fs::remove(ws / ".lock");
+  WriteTextFileAtomic(dir / "relume.toml",
+                      "[relight]\nwidth = 64\npixel-samples = 1\nenv-samples = 8\n"
+                      "irradiance-samples = 32\nbounces = 0\nmethod = \"fitted\"\n");
+  const Result r =
+      Exec("relume",
+           testing::RunArgs(testing::Suzanne() / "shoot", ws, testing::Suzanne() / "truth",
+                            {"--only", "relight", "--lights", WriteLights(dir).string(), "--config",
+                             (dir / "relume.toml").string()}),
+           dir);
+  ASSERT_EQ(r.status, 0) << r.output;
+  int pngs = 0;
+  for (const auto& entry : fs::directory_iterator(ws / "relight")) {
+    if (entry.path().extension() != ".png") continue;
+    ++pngs;
+    EXPECT_EQ(ReadImageSize(entry.path()).x, 64) << entry.path();
+  }
+  EXPECT_EQ(pngs, 4 * 3);  // 4 photo poses x (key, softbox, the rig)
+}
+
 }  // namespace
 }  // namespace relume
