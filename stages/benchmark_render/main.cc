@@ -75,6 +75,30 @@ relume::Json TraceOnly(const relume::RayScene& scene, const relume::Camera& view
           {"hit_fraction", double(hits) / (rays * repeats)}};
 }
 
+// The same camera moved along its optical axis, aimed at the mesh's bounding sphere, to where
+// that sphere just fits the frame's shorter side: the object fills the frame.
+relume::Camera FillFrame(const relume::Camera& camera, const relume::Mesh& mesh) {
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (const glm::vec3& p : mesh.positions) {
+    lo = glm::min(lo, glm::dvec3(p));
+    hi = glm::max(hi, glm::dvec3(p));
+  }
+  const glm::dvec3 center = 0.5 * (lo + hi);
+  double radius = 0;
+  for (const glm::vec3& p : mesh.positions) {
+    radius = std::max(radius, glm::length(glm::dvec3(p) - center));
+  }
+  const relume::Intrinsics& k = camera.intrinsics;
+  const double half_fov =
+      std::min(std::atan(0.5 * k.width / k.fx), std::atan(0.5 * k.height / k.fy));
+  relume::Camera filled = camera;
+  filled.intrinsics.cx = 0.5 * k.width;
+  filled.intrinsics.cy = 0.5 * k.height;
+  filled.t = -filled.R * (center - camera.Forward() * (radius / std::sin(half_fov)));
+  filled.image_name = camera.image_name + "_filled";
+  return filled;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,6 +107,7 @@ int main(int argc, char** argv) {
   int frames = 3;
   std::vector<std::string> methods = {"ibr", "fitted"};
   std::string shadow_rows = "both";
+  bool fill = false;
   relume::RenderFlags flags;
   // A benchmark frame: one camera ray per pixel, direct light (override as in relight).
   flags.options.pixel_samples = 1;
@@ -103,6 +128,9 @@ int main(int argc, char** argv) {
         app.add_option("--shadows", shadow_rows, "Rows with shadow rays: both, on or off")
             ->check(CLI::IsMember({"both", "on", "off"}))
             ->capture_default_str();
+        app.add_flag("--fill", fill,
+                     "Move the camera along its axis until the object fills the frame (a photo's "
+                     "pose leaves most pixels empty)");
         app.add_option("--json", json_out, "Also write the figures as JSON");
         flags.Declare(app);
       },
@@ -118,6 +146,7 @@ int main(int argc, char** argv) {
         const relume::Intrinsics& k = views.cameras[0].intrinsics;
         relume::ResizeViews(&views,
                             int(std::lround(std::sqrt(megapixels * 1e6 * k.width / k.height))));
+        if (fill) views.cameras[0] = FillFrame(views.cameras[0], bundle.mesh);
         const relume::Camera& view = views.cameras[0];
         const relume::RenderOptions base = flags.Resolve();
         const unsigned threads = std::thread::hardware_concurrency();
@@ -163,6 +192,8 @@ int main(int argc, char** argv) {
         }
         relume::RayScene scene(bundle.mesh);
         rows.push_back(TraceOnly(scene, view, std::max(3, frames)));
+        spdlog::info("the object covers {:.0f} % of the frame",
+                     100 * rows.back()["hit_fraction"].get<double>());
 
         // The first frame also fills the per-light caches (the diffuse term's shadowed
         // irradiance, built lazily per texel); later frames reuse them, as relight's views do.
