@@ -12,6 +12,9 @@ namespace relume {
 namespace fs = std::filesystem;
 
 std::string ReadTextFile(const fs::path& path);
+// The last `max_bytes` of a text file (prefixed "..." when cut), or "" when it cannot be read:
+// for quoting a program's log in an error message.
+std::string ReadFileTail(const fs::path& path, size_t max_bytes);
 std::vector<uint8_t> ReadBinaryFile(const fs::path& path);
 
 // Writes to "<path>.tmp-<pid>", flushes and renames over `path`, so a reader never sees a

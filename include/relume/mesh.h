@@ -11,15 +11,17 @@ namespace relume {
 
 struct Mesh {
   std::vector<glm::vec3> positions;
-  std::vector<glm::uvec3> faces;         // vertex indices
-  std::vector<glm::vec2> corner_uvs;     // 3 per face, or empty
-  std::vector<glm::vec3> corner_normals; // 3 per face
+  std::vector<glm::uvec3> faces;          // vertex indices
+  std::vector<glm::vec2> corner_uvs;      // 3 per face, or empty
+  std::vector<glm::vec3> corner_normals;  // 3 per face
 
   bool HasUVs() const { return !corner_uvs.empty(); }
   size_t FaceCount() const { return faces.size(); }
   // Smooth (angle-weighted) vertex normals into corner_normals.
   void ComputeNormals();
   glm::vec3 FaceNormal(size_t face) const;
+  // Axis-aligned bounds of the positions; false (and nothing written) when there are none.
+  bool Bounds(glm::vec3* lo, glm::vec3* hi) const;
   // Interpolated position / normal / uv at barycentric (u, v) of a face (Embree convention:
   // p = (1-u-v) p0 + u p1 + v p2).
   glm::vec3 PositionAt(size_t face, float u, float v) const;

@@ -23,9 +23,19 @@ class VisibilityMask {
 
   VisibilityMask(const TexelAtlas& atlas, const RayScene& scene);
 
-  // Whether `direction` (world, unit) from atlas texel `texel` escapes; false below the
-  // texel's horizon. Thread-safe.
-  bool Visible(int texel, const glm::vec3& direction) const;
+  // One texel's mask with its tangent frame, for testing many directions from that texel.
+  struct Texel {
+    uint64_t bits = 0;
+    glm::vec3 n{0.0f}, t{0.0f}, b{0.0f};
+    // Whether `direction` (world, unit) escapes; false below the texel's horizon.
+    bool Visible(const glm::vec3& direction) const;
+  };
+
+  // Atlas texel `texel`'s mask, computed on first use. Thread-safe.
+  Texel ForTexel(int texel) const;
+  bool Visible(int texel, const glm::vec3& direction) const {
+    return ForTexel(texel).Visible(direction);
+  }
 
   // The cell of a local direction (z along the normal, z >= 0), and a cell's centre direction.
   static int Cell(const glm::vec3& local);
@@ -39,9 +49,5 @@ class VisibilityMask {
   mutable std::vector<uint64_t> bits_;
   mutable std::unique_ptr<std::atomic<uint8_t>[]> ready_;
 };
-
-// An orthonormal tangent frame (t, b) around unit `n` (Duff et al. 2017), continuous except
-// where n.z changes sign.
-void TangentFrame(const glm::vec3& n, glm::vec3* t, glm::vec3* b);
 
 }  // namespace relume

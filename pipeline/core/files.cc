@@ -123,6 +123,17 @@ std::string ReadTextFile(const fs::path& path) {
   return std::string(bytes.begin(), bytes.end());
 }
 
+std::string ReadFileTail(const fs::path& path, size_t max_bytes) {
+  std::string text;
+  try {
+    text = ReadTextFile(path);
+  } catch (const std::exception&) {
+    return "";
+  }
+  if (text.size() > max_bytes) text = "..." + text.substr(text.size() - max_bytes);
+  return text;
+}
+
 std::vector<uint8_t> ReadBinaryFile(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) Fail("{}: file not found", path.string());

@@ -242,6 +242,16 @@ void Mesh::ComputeNormals() {
   }
 }
 
+bool Mesh::Bounds(glm::vec3* lo, glm::vec3* hi) const {
+  if (positions.empty()) return false;
+  *lo = *hi = positions.front();
+  for (const glm::vec3& p : positions) {
+    *lo = glm::min(*lo, p);
+    *hi = glm::max(*hi, p);
+  }
+  return true;
+}
+
 glm::vec3 Mesh::FaceNormal(size_t face) const {
   const glm::uvec3& f = faces[face];
   const glm::vec3 n =

@@ -30,17 +30,6 @@ fs::path Which(const std::string& name) {
       name);
 }
 
-std::string LogTail(const fs::path& log) {
-  std::string text;
-  try {
-    text = ReadTextFile(log);
-  } catch (const std::exception&) {
-    return "";
-  }
-  if (text.size() > 1500) text = "..." + text.substr(text.size() - 1500);
-  return text;
-}
-
 }  // namespace
 
 Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
@@ -92,7 +81,7 @@ Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !fs::exists(mesh_ply)) {
     Fail("surface reconstruction failed: `{}` exited with status {}; {} ends with:\n{}", command,
          WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), log_path.string(),
-         LogTail(log_path));
+         ReadFileTail(log_path, 1500));
   }
   return ReadMesh(mesh_ply);
 }

@@ -115,13 +115,9 @@ void OrbitOptions::Check() const {
 CameraSet OrbitViews(const Bundle& bundle, const OrbitOptions& options) {
   options.Check();
   const std::vector<Camera>& photos = PhotoCameras(bundle);
-  if (bundle.mesh.positions.empty()) Fail("the bundle's mesh is empty: no centre to orbit");
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const glm::vec3& p : bundle.mesh.positions) {
-    lo = glm::min(lo, glm::dvec3(p));
-    hi = glm::max(hi, glm::dvec3(p));
-  }
-  const glm::dvec3 center = 0.5 * (lo + hi);
+  glm::vec3 lo, hi;
+  if (!bundle.mesh.Bounds(&lo, &hi)) Fail("the bundle's mesh is empty: no centre to orbit");
+  const glm::dvec3 center = 0.5 * (glm::dvec3(lo) + glm::dvec3(hi));
 
   const glm::dvec3 up = PhotographersUp(photos);
 

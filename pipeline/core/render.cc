@@ -191,13 +191,21 @@ struct Renderer::Impl {
     if (f0 <= 1e-4f) return glm::vec3(0.0f);
     glm::vec3 sum(0.0f);
     float d_sum = 0.0f;
+    VisibilityMask::Texel mask;
+    int mask_texel = -1;
     ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& sample, int t) {
       const glm::vec3 m = glm::max(sample, glm::vec3(0.0f));
       const float d = glm::dot(m, kLuminance) / f0;
       const glm::vec3 l = Reflect(s.v, h_i);
       if (d <= 0 || glm::dot(l, s.n) <= 0) return;
       d_sum += bilinear * d;
-      if (shadows && !visibility.Visible(t, l)) return;
+      if (shadows) {
+        if (t != mask_texel) {  // a texel's samples come together: one lookup for all of them
+          mask = visibility.ForTexel(t);
+          mask_texel = t;
+        }
+        if (!mask.Visible(l)) return;
+      }
       sum += bilinear * m * radiance(l);
     });
     return d_sum > 0 ? sum / d_sum : glm::vec3(0.0f);

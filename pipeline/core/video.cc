@@ -17,14 +17,6 @@ std::string ShellQuote(const std::string& s) {
   return quoted + "'";
 }
 
-std::string LogTail(const fs::path& log) {
-  std::error_code ec;
-  if (!fs::exists(log, ec)) return "";
-  std::string text = ReadTextFile(log);
-  if (text.size() > 2000) text = "..." + text.substr(text.size() - 2000);
-  return text;
-}
-
 }  // namespace
 
 void CheckVideoEncoder(const std::string& ffmpeg) {
@@ -84,7 +76,7 @@ void VideoWriter::AddFrame(const Image& display) {
     }
   }
   if (std::fwrite(bytes.data(), 1, bytes.size(), pipe_) != bytes.size()) {
-    const std::string tail = LogTail(log_);
+    const std::string tail = ReadFileTail(log_, 2000);
     Abort();
     Fail("video {}: ffmpeg stopped taking frames: {}", path_.string(), tail);
   }
@@ -96,7 +88,7 @@ void VideoWriter::Finish() {
   const int status = ::pclose(pipe_);
   pipe_ = nullptr;
   if (status != 0 || frames_ == 0) {
-    const std::string tail = LogTail(log_);
+    const std::string tail = ReadFileTail(log_, 2000);
     Abort();
     Fail("video {}: ffmpeg failed (status {}, {} frames): {}", path_.string(), status, frames_,
          tail);

@@ -3,15 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-namespace relume {
+#include "relume/brdf.h"
 
-void TangentFrame(const glm::vec3& n, glm::vec3* t, glm::vec3* b) {
-  const float sign = std::copysign(1.0f, n.z);
-  const float a = -1.0f / (sign + n.z);
-  const float c = n.x * n.y * a;
-  *t = glm::vec3(1.0f + sign * n.x * n.x * a, sign * c, -sign * n.x);
-  *b = glm::vec3(c, sign + n.y * n.y * a, -n.y);
-}
+namespace relume {
 
 int VisibilityMask::Cell(const glm::vec3& local) {
   // The hemisphere onto the diamond |p.x| + |p.y| <= 1, turned 45° onto the square [-1, 1]².
@@ -43,7 +37,7 @@ VisibilityMask::VisibilityMask(const TexelAtlas& atlas, const RayScene& scene)
 uint64_t VisibilityMask::Compute(int texel) const {
   const glm::vec3 n = atlas_.normals[texel];
   glm::vec3 t, b;
-  TangentFrame(n, &t, &b);
+  OrthonormalBasis(n, &t, &b);
   const glm::vec3 origin = atlas_.positions[texel] + n * (scene_.Epsilon() * 4.0f);
   uint64_t bits = 0;
   for (int cell = 0; cell < kSide * kSide; ++cell) {
@@ -55,21 +49,24 @@ uint64_t VisibilityMask::Compute(int texel) const {
   return bits;
 }
 
-bool VisibilityMask::Visible(int texel, const glm::vec3& direction) const {
-  uint64_t bits;
+VisibilityMask::Texel VisibilityMask::ForTexel(int texel) const {
+  Texel view;
   if (ready_[texel].load(std::memory_order_acquire)) {
-    bits = bits_[texel];
+    view.bits = bits_[texel];
   } else {
     // Two threads may compute one texel at once; both write the same deterministic value.
-    bits = Compute(texel);
-    bits_[texel] = bits;
+    view.bits = Compute(texel);
+    bits_[texel] = view.bits;
     ready_[texel].store(1, std::memory_order_release);
   }
-  const glm::vec3 n = atlas_.normals[texel];
+  view.n = atlas_.normals[texel];
+  OrthonormalBasis(view.n, &view.t, &view.b);
+  return view;
+}
+
+bool VisibilityMask::Texel::Visible(const glm::vec3& direction) const {
   const float z = glm::dot(direction, n);
   if (z <= 0) return false;
-  glm::vec3 t, b;
-  TangentFrame(n, &t, &b);
   return (bits >> Cell({glm::dot(direction, t), glm::dot(direction, b), z})) & 1;
 }
 

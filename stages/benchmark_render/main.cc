@@ -78,12 +78,9 @@ relume::Json TraceOnly(const relume::RayScene& scene, const relume::Camera& view
 // The same camera moved along its optical axis, aimed at the mesh's bounding sphere, to where
 // that sphere just fits the frame's shorter side: the object fills the frame.
 relume::Camera FillFrame(const relume::Camera& camera, const relume::Mesh& mesh) {
-  glm::dvec3 lo(1e300), hi(-1e300);
-  for (const glm::vec3& p : mesh.positions) {
-    lo = glm::min(lo, glm::dvec3(p));
-    hi = glm::max(hi, glm::dvec3(p));
-  }
-  const glm::dvec3 center = 0.5 * (lo + hi);
+  glm::vec3 lo, hi;
+  if (!mesh.Bounds(&lo, &hi)) relume::Fail("the bundle's mesh is empty");
+  const glm::dvec3 center = 0.5 * (glm::dvec3(lo) + glm::dvec3(hi));
   double radius = 0;
   for (const glm::vec3& p : mesh.positions) {
     radius = std::max(radius, glm::length(glm::dvec3(p) - center));

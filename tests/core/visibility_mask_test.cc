@@ -1,4 +1,5 @@
-// The per-texel visibility mask: its octahedral cells, tangent frames, and a roof's shadow.
+// The per-texel visibility mask: its octahedral cells and a roof's shadow (its tangent frame
+// is OrthonormalBasis, tested in brdf_test).
 #include "relume/visibility_mask.h"
 
 #include <gtest/gtest.h>
@@ -23,27 +24,14 @@ TEST(VisibilityMask, CellsRoundTripOverTheHemisphere) {
   EXPECT_LT(VisibilityMask::Cell({1, 0, 0}), 64);
 }
 
-TEST(VisibilityMask, TangentFramesAreOrthonormal) {
-  for (const glm::vec3 n : {glm::vec3(0, 0, 1), glm::vec3(0, 0, -1), glm::vec3(1, 0, 0),
-                            glm::normalize(glm::vec3(0.3f, -0.5f, -0.2f))}) {
-    glm::vec3 t, b;
-    TangentFrame(n, &t, &b);
-    EXPECT_NEAR(glm::length(t), 1.0f, 1e-5f);
-    EXPECT_NEAR(glm::length(b), 1.0f, 1e-5f);
-    EXPECT_NEAR(glm::dot(t, n), 0.0f, 1e-5f);
-    EXPECT_NEAR(glm::dot(b, n), 0.0f, 1e-5f);
-    EXPECT_NEAR(glm::dot(t, b), 0.0f, 1e-5f);
-  }
-}
-
 // A ground quad at z = 0 under a 0.4 m roof at z = 0.1: from the ground's centre the sky
 // straight up is blocked and a direction 80° off the normal is open.
 TEST(VisibilityMask, RoofShadowsTheZenithNotTheHorizon) {
   Mesh mesh;
   auto quad = [&](glm::vec3 c, float half, glm::vec2 uv0, glm::vec2 uv1) {
     const uint32_t base = uint32_t(mesh.positions.size());
-    for (const glm::vec2 o : {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1),
-                              glm::vec2(-1, 1)}) {
+    for (const glm::vec2 o :
+         {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)}) {
       mesh.positions.push_back(c + half * glm::vec3(o, 0.0f));
     }
     const glm::vec2 uv[4] = {uv0, {uv1.x, uv0.y}, uv1, {uv0.x, uv1.y}};
