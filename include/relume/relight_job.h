@@ -21,6 +21,11 @@ struct RenderFlags {
   RenderOptions options;
   bool no_shadows = false;
 
+  // Defaults for measuring a renderer against ground truth rather than previewing: enough light
+  // samples and indirect paths that the render's own noise stays below the fit's error (4x the
+  // light samples and 16x the paths of relight's defaults).
+  static RenderFlags ForMeasurement();
+
   void Declare(CLI::App& app);
   RenderOptions Resolve() const;  // validated
   Json ToJson() const;

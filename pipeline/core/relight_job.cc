@@ -8,6 +8,13 @@
 
 namespace relume {
 
+RenderFlags RenderFlags::ForMeasurement() {
+  RenderFlags flags;
+  flags.options.environment_samples = 1024;
+  flags.options.indirect_samples = 64;
+  return flags;
+}
+
 void RenderFlags::Declare(CLI::App& app) {
   app.add_option("--method", method, "ibr (the paper's image-based method) or fitted")
       ->capture_default_str();

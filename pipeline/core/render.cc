@@ -440,7 +440,9 @@ struct Renderer::Impl {
   glm::vec3 Indirect(SurfacePoint s, const Frame& f, LightSamplers* seq,
                      SampleSequence* rng) const {
     const RenderOptions& o = f.fitted;
-    const int samples = std::max(1, f.light_samples / 4);
+    // The camera ray's light samples are shared among its paths: more paths cost more rays, not
+    // more light samples per pixel.
+    const int samples = std::max(1, f.light_samples / o.indirect_samples);
     glm::vec3 sum(0.0f), throughput(1.0f);
     for (int bounce = 0; bounce < o.bounces; ++bounce) {
       glm::vec3 l;

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   std::string bundle_dir, truth_dir, out_dir;
   std::string maps_source = "fitted";
   std::vector<std::string> light_types;
-  relume::RenderFlags flags;
+  relume::RenderFlags flags = relume::RenderFlags::ForMeasurement();
   return relume::StageMain("evaluate", argc, argv, [&](CLI::App& app) {
     app.add_option("--bundle", bundle_dir, "Bundle folder")->required();
     app.add_option("--truth", truth_dir, "A synthetic shoot's truth/ folder")->required();
