@@ -3,12 +3,11 @@
 // pixel instead of many noisy visibility samples, so renders converge without grain.
 #pragma once
 
-#include <atomic>
-#include <memory>
 #include <vector>
 
 #include <glm/glm.hpp>
 
+#include "relume/lazy_table.h"
 #include "relume/light.h"
 #include "relume/raycast.h"
 #include "relume/texel_samples.h"
@@ -36,8 +35,7 @@ class IrradianceCache {
   int samples_;
   bool shadows_;
   const std::vector<glm::vec3>* shading_normals_;
-  mutable std::vector<glm::vec3> values_;
-  mutable std::unique_ptr<std::atomic<uint8_t>[]> ready_;
+  LazyTable<glm::vec3> values_;
 };
 
 }  // namespace relume

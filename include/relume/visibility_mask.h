@@ -5,13 +5,11 @@
 // pixel would cost a hundred rays a pixel.
 #pragma once
 
-#include <atomic>
 #include <cstdint>
-#include <memory>
-#include <vector>
 
 #include <glm/glm.hpp>
 
+#include "relume/lazy_table.h"
 #include "relume/raycast.h"
 #include "relume/texel_samples.h"
 
@@ -46,8 +44,7 @@ class VisibilityMask {
 
   const TexelAtlas& atlas_;
   const RayScene& scene_;
-  mutable std::vector<uint64_t> bits_;
-  mutable std::unique_ptr<std::atomic<uint8_t>[]> ready_;
+  LazyTable<uint64_t> bits_;
 };
 
 }  // namespace relume

@@ -17,21 +17,14 @@ IrradianceCache::IrradianceCache(const TexelAtlas& atlas, const RayScene& scene,
       samples_(std::max(1, samples)),
       shadows_(shadows),
       shading_normals_(shading_normals),
-      values_(atlas.Count()),
-      ready_(new std::atomic<uint8_t>[atlas.Count()]) {
+      values_(atlas.Count()) {
   if (light.type != LightType::kEnvironment && light.type != LightType::kArea) {
     Fail("light \"{}\": an irradiance cache is for environment and area lights", light.name);
   }
-  for (size_t i = 0; i < atlas.Count(); ++i) ready_[i].store(0, std::memory_order_relaxed);
 }
 
 glm::vec3 IrradianceCache::At(int texel) const {
-  if (ready_[texel].load(std::memory_order_acquire)) return values_[texel];
-  // Two threads may compute the same texel at once; both write the same deterministic value.
-  const glm::vec3 value = Compute(texel);
-  values_[texel] = value;
-  ready_[texel].store(1, std::memory_order_release);
-  return value;
+  return values_.Get(size_t(texel), [&] { return Compute(texel); });
 }
 
 glm::vec3 IrradianceCache::Compute(int texel) const {

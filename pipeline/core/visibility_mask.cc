@@ -28,10 +28,8 @@ glm::vec3 VisibilityMask::CellDirection(int cell) {
 VisibilityMask::VisibilityMask(const TexelAtlas& atlas, const RayScene& scene)
     : atlas_(atlas),
       scene_(scene),
-      bits_(atlas.Count()),
-      ready_(new std::atomic<uint8_t>[atlas.Count()]) {
+      bits_(atlas.Count()) {
   static_assert(kSide * kSide == 64, "one bit per cell in a uint64_t");
-  for (size_t i = 0; i < atlas.Count(); ++i) ready_[i].store(0, std::memory_order_relaxed);
 }
 
 uint64_t VisibilityMask::Compute(int texel) const {
@@ -51,14 +49,7 @@ uint64_t VisibilityMask::Compute(int texel) const {
 
 VisibilityMask::Texel VisibilityMask::ForTexel(int texel) const {
   Texel view;
-  if (ready_[texel].load(std::memory_order_acquire)) {
-    view.bits = bits_[texel];
-  } else {
-    // Two threads may compute one texel at once; both write the same deterministic value.
-    view.bits = Compute(texel);
-    bits_[texel] = view.bits;
-    ready_[texel].store(1, std::memory_order_release);
-  }
+  view.bits = bits_.Get(size_t(texel), [&] { return Compute(texel); });
   view.n = atlas_.normals[texel];
   OrthonormalBasis(view.n, &view.t, &view.b);
   return view;
