@@ -19,8 +19,9 @@ int VisibilityMask::Cell(const glm::vec3& local) {
 }
 
 glm::vec3 VisibilityMask::CellDirection(int cell) {
-  const glm::vec2 square((float(cell % kSide) + 0.5f) / kSide * 2.0f - 1.0f,
-                         (float(cell / kSide) + 0.5f) / kSide * 2.0f - 1.0f);
+  const int column = cell % kSide, row = cell / kSide;
+  const glm::vec2 square((float(column) + 0.5f) / kSide * 2.0f - 1.0f,
+                         (float(row) + 0.5f) / kSide * 2.0f - 1.0f);
   const glm::vec2 p = 0.5f * glm::vec2(square.x + square.y, square.x - square.y);
   return glm::normalize(glm::vec3(p, 1.0f - std::abs(p.x) - std::abs(p.y)));
 }

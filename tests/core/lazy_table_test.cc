@@ -32,6 +32,7 @@ TEST(LazyTable, ThreadsShareEntriesWithoutLosingValues) {
   LazyTable<uint64_t> table(kEntries);
   std::atomic<int> wrong{0};
   std::vector<std::thread> threads;
+  threads.reserve(4);
   for (int k = 0; k < 4; ++k) {
     threads.emplace_back([&] {
       for (size_t i = 0; i < kEntries; ++i) {
