@@ -15,6 +15,50 @@ glm::vec2 TexelInMap(int x, int y, int resolution, const Image& map) {
   return glm::vec2((x + 0.5) / resolution * map.width, (y + 0.5) / resolution * map.height);
 }
 
+// Per-texel errors of F0 and alpha over a set of texels, summarised by median and 90th
+// percentile (the tail is what a render's PSNR feels).
+struct SpecularErrors {
+  std::vector<double> metal_f0, dielectric_f0, alpha;
+
+  void Add(bool metal, const glm::vec3& fit_f0, const glm::vec3& true_f0, double alpha_error) {
+    if (metal) {
+      double rel = 0;
+      for (int c = 0; c < 3; ++c) {
+        rel += std::abs(fit_f0[c] - true_f0[c]) / std::max(true_f0[c], 1e-3f);
+      }
+      metal_f0.push_back(rel / 3);
+    } else {
+      dielectric_f0.push_back(std::abs((fit_f0.x + fit_f0.y + fit_f0.z) / 3 - 0.04));
+    }
+    alpha.push_back(alpha_error);
+  }
+
+  Json Summary() const {
+    Json out = {{"texels", alpha.size()}};
+    if (alpha.empty()) return out;
+    out["ggx_alpha_median_abs_error"] = Median(alpha);
+    out["ggx_alpha_p90_abs_error"] = Percentile(alpha, 0.9);
+    if (!metal_f0.empty()) {
+      out["f0_metal_median_relative_error"] = Median(metal_f0);
+      out["f0_metal_p90_relative_error"] = Percentile(metal_f0, 0.9);
+    }
+    if (!dielectric_f0.empty()) {
+      out["f0_dielectric_median_abs_deviation"] = Median(dielectric_f0);
+      out["f0_dielectric_p90_abs_deviation"] = Percentile(dielectric_f0, 0.9);
+    }
+    return out;
+  }
+};
+
+// The fit's confidence at an atlas pixel, or -1 where the bundle has no confidence map.
+float ConfidenceAt(const MaterialMaps& maps, int x, int y, int resolution) {
+  const Image& c = maps.confidence;
+  if (c.width != resolution || c.height != resolution || c.channels < 1) return -1.0f;
+  return c.At(x, y, 0);
+}
+
+constexpr float kConfident = 0.5f;  // the split of the confidence breakdown
+
 }  // namespace
 
 MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps) {
@@ -44,7 +88,7 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
   const int res = atlas.resolution;
   double squared = 0;
   size_t values = 0;
-  std::vector<double> metal_f0, dielectric_f0, alpha_error;
+  SpecularErrors all, confident, unconfident;
   for (size_t t = 0; t < atlas.Count(); ++t) {
     if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
     const uint32_t texel = atlas.texel_of_index[t];
@@ -59,25 +103,29 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     }
     const glm::vec3 true_f0 = f0.BilinearRgb(pf.x, pf.y);
     const glm::vec3 fit_f0 = bundle.maps.specular_f0.Rgb(x, y);
-    if (metallic.Bilinear(pm.x, pm.y, 0) > 0.5f) {
-      double rel = 0;
-      for (int c = 0; c < 3; ++c) rel += std::abs(fit_f0[c] - true_f0[c]) / std::max(true_f0[c], 1e-3f);
-      metal_f0.push_back(rel / 3);
-    } else {
-      dielectric_f0.push_back(std::abs((fit_f0.x + fit_f0.y + fit_f0.z) / 3 - 0.04));
+    const bool metal = metallic.Bilinear(pm.x, pm.y, 0) > 0.5f;
+    const double alpha_error =
+        std::abs(bundle.maps.ggx_alpha.At(x, y, 0) - alpha.Bilinear(pa.x, pa.y, 0));
+    all.Add(metal, fit_f0, true_f0, alpha_error);
+    const float confidence = ConfidenceAt(bundle.maps, x, y, res);
+    if (confidence >= 0) {
+      (confidence >= kConfident ? confident : unconfident).Add(metal, fit_f0, true_f0, alpha_error);
     }
-    alpha_error.push_back(std::abs(bundle.maps.ggx_alpha.At(x, y, 0) - alpha.Bilinear(pa.x, pa.y, 0)));
   }
   if (values == 0) Fail("no texel is seen by {} photos; nothing to compare", min_photos);
   const double mse = squared / double(values);
-  Json out = {{"texels", values / 3},
-              {"min_photos", min_photos},
-              {"diffuse_albedo_psnr", mse > 0 ? 10 * std::log10(1.0 / mse) : 100.0},
-              {"ggx_alpha_median_abs_error", Median(alpha_error)},
-              {"metal_texels", metal_f0.size()},
-              {"dielectric_texels", dielectric_f0.size()}};
-  if (!metal_f0.empty()) out["f0_metal_median_relative_error"] = Median(metal_f0);
-  if (!dielectric_f0.empty()) out["f0_dielectric_median_abs_deviation"] = Median(dielectric_f0);
+  Json out = all.Summary();
+  out["min_photos"] = min_photos;
+  out["diffuse_albedo_psnr"] = mse > 0 ? 10 * std::log10(1.0 / mse) : 100.0;
+  out["metal_texels"] = all.metal_f0.size();
+  out["dielectric_texels"] = all.dielectric_f0.size();
+  // Whether the confidence map says where the fit can be trusted: the same errors over the
+  // texels above and below the split.
+  if (!confident.alpha.empty() || !unconfident.alpha.empty()) {
+    out["by_confidence"] = {{"split", kConfident},
+                            {"confident", confident.Summary()},
+                            {"unconfident", unconfident.Summary()}};
+  }
   return out;
 }
 

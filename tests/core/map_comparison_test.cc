@@ -1,0 +1,95 @@
+// The fitted maps against truth maps: the figures issue targets are read from.
+#include "relume/map_comparison.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_paths.h"
+
+namespace relume {
+namespace {
+
+constexpr int kRes = 32;
+
+// One quad covering most of UV space, every texel seen by 4 photos; fitted maps constant.
+Bundle QuadBundle() {
+  Bundle b;
+  b.mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
+    b.mesh.faces.push_back(f);
+    for (int k = 0; k < 3; ++k) {
+      const glm::vec3 p = b.mesh.positions[f[k]];
+      b.mesh.corner_uvs.push_back(glm::vec2(0.05f) + 0.9f * glm::vec2(p.x, p.y));
+    }
+  }
+  b.mesh.ComputeNormals();
+  b.atlas = RasterizeAtlas(b.mesh, kRes);
+  b.maps.diffuse_albedo = Image(kRes, kRes, 3, 0.51f);  // truth 0.5: 40 dB
+  b.maps.specular_f0 = Image(kRes, kRes, 3, 0.04f);
+  b.maps.ggx_alpha = Image(kRes, kRes, 1, 0.3f);
+  b.maps.normal = Image(kRes, kRes, 3, 0.0f);
+  b.maps.fit_error = Image(kRes, kRes, 1, 0.0f);
+  b.maps.confidence = Image(kRes, kRes, 1, 1.0f);
+  b.ibr_samples.offsets.resize(b.atlas.Count() + 1);
+  for (size_t t = 0; t <= b.atlas.Count(); ++t) b.ibr_samples.offsets[t] = 4 * t;
+  b.ibr_samples.obs.resize(4 * b.atlas.Count());
+  return b;
+}
+
+// Truth maps: albedo 0.5, alpha 0.3, dielectric F0 0.04 on the left half of UV space and
+// metal F0 0.9 on the right half.
+std::filesystem::path WriteTruthMaps(const std::string& name) {
+  const std::filesystem::path dir = testing::TempDir(name);
+  Image f0(kRes, kRes, 3, 0.04f), metallic(kRes, kRes, 3, 0.0f);
+  for (int y = 0; y < kRes; ++y) {
+    for (int x = kRes / 2; x < kRes; ++x) {
+      f0.SetRgb(x, y, glm::vec3(0.9f));
+      metallic.SetRgb(x, y, glm::vec3(1.0f));
+    }
+  }
+  WriteImage(dir / "diffuse_albedo.exr", Image(kRes, kRes, 3, 0.5f), true);
+  WriteImage(dir / "specular_f0.exr", f0, true);
+  WriteImage(dir / "ggx_alpha.exr", Image(kRes, kRes, 3, 0.3f), true);
+  WriteImage(dir / "metallic.png", metallic);
+  return dir;
+}
+
+TEST(MapComparison, MeasuresEachMapAndSplitsByConfidence) {
+  const std::filesystem::path truth = WriteTruthMaps("map_comparison");
+  Bundle b = QuadBundle();
+  // Right half: F0 0.45 (50 % low); its upper rows unconfident with alpha 0.1 too high.
+  for (int y = 0; y < kRes; ++y) {
+    for (int x = kRes / 2; x < kRes; ++x) {
+      b.maps.specular_f0.SetRgb(x, y, glm::vec3(0.45f));
+      if (y < kRes / 2) {
+        b.maps.confidence.At(x, y, 0) = 0.2f;
+        b.maps.ggx_alpha.At(x, y, 0) = 0.4f;
+      }
+    }
+  }
+  const Json m = CompareWithTruthMaps(b, truth, 3);
+  EXPECT_NEAR(m.at("diffuse_albedo_psnr").get<double>(), 40.0, 0.01);
+  EXPECT_NEAR(m.at("f0_metal_median_relative_error").get<double>(), 0.5, 1e-3);
+  EXPECT_NEAR(m.at("f0_dielectric_median_abs_deviation").get<double>(), 0.0, 1e-6);
+  EXPECT_GT(m.at("metal_texels").get<size_t>(), 100u);
+  EXPECT_GT(m.at("dielectric_texels").get<size_t>(), 100u);
+  const Json& split = m.at("by_confidence");
+  EXPECT_NEAR(split.at("confident").at("ggx_alpha_median_abs_error").get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(split.at("unconfident").at("ggx_alpha_median_abs_error").get<double>(), 0.1, 1e-6);
+  EXPECT_EQ(split.at("confident").at("texels").get<size_t>() +
+                split.at("unconfident").at("texels").get<size_t>(),
+            m.at("texels").get<size_t>());
+  // A quarter of the texels is unconfident and 0.1 off: the 90th percentile sees them.
+  EXPECT_NEAR(m.at("ggx_alpha_p90_abs_error").get<double>(), 0.1, 1e-6);
+  EXPECT_NEAR(m.at("ggx_alpha_median_abs_error").get<double>(), 0.0, 1e-6);
+}
+
+TEST(MapComparison, TexelsSeenByTooFewPhotosAreRefused) {
+  const std::filesystem::path truth = WriteTruthMaps("map_comparison_few");
+  Bundle b = QuadBundle();
+  EXPECT_ANY_THROW(CompareWithTruthMaps(b, truth, 5));
+}
+
+}  // namespace
+}  // namespace relume
