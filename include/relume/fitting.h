@@ -48,9 +48,11 @@ struct FitOptions {
   // Metal hypothesis: a texel whose fitted diffuse albedo stays below `metal_max_diffuse` is
   // refitted with no diffuse term and F0 of its fitted colour scaled to `metal_f0` (metals
   // reflect 55–100 % at normal incidence; polished gold, silver, copper and brass 91–100 %); the
-  // lower total cost, prior included, wins.
+  // lower total cost, prior included, wins. A rough metal's wide lobe reads as a diffuse albedo
+  // of 0.3 and more to a dielectric fit (GGX alpha 0.3, F0 0.9: rho ~ 0.27 at 30 degrees off
+  // the peak), hence 0.5.
   bool metal_hypothesis = true;
-  float metal_max_diffuse = 0.2f;
+  float metal_max_diffuse = 0.5f;
   float metal_f0 = 0.95f;
   float metal_f0_sigma = 0.15f;
   float metal_diffuse_sigma = 0.01f;

@@ -362,10 +362,12 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   // only the lobe's tails, where D ~ alpha^2 / sin^4: F0 alpha^2 is then all the data fix, and
   // the dielectric prior would pick a dim, wide lobe. Fit the metal hypothesis as well and keep
   // whichever explains the samples with less cost, its own prior included (MAP).
-  if (options.metal_hypothesis && std::max({p[0], p[1], p[2]}) < options.metal_max_diffuse &&
-      std::max({p[3], p[4], p[5]}) > 2 * options.prior_f0) {
+  if (options.metal_hypothesis && std::max({p[0], p[1], p[2]}) < options.metal_max_diffuse) {
     double metal_cost = 0;
-    const TexelPrior metal = MetalPrior(prior, glm::vec3(p[3], p[4], p[5]), options);
+    // The metal's hue: what the dielectric fit split between its lobe and a diffuse term that
+    // may be the metal's own wide lobe.
+    const TexelPrior metal =
+        MetalPrior(prior, glm::vec3(p[0] + p[3], p[1] + p[4], p[2] + p[5]), options);
     const Eigen::Matrix<double, 9, 1> q = solve(metal, &metal_cost);
     if (metal_cost < cost) p = q;
   }
