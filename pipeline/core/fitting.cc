@@ -44,6 +44,10 @@ void FitOptions::Check() const {
 
 namespace {
 
+// The metal hypothesis is given up when its best alpha-grid start costs this many times the
+// dielectric's best start.
+constexpr double kHopelessStartRatio = 4.0;
+
 // The per-sample quantities the model needs, precomputed once per texel.
 struct FitSample {
   float irradiance;  // E (n.l) / r^2
@@ -330,7 +334,10 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   if (int(samples.size()) < options.min_samples) return fit;
 
   // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
-  auto solve = [&](const TexelPrior& hypothesis, double* cost) {
+  // `grid_cost` receives the start's cost; above `give_up_above` the LM is not run and `cost`
+  // is infinite.
+  auto solve = [&](const TexelPrior& hypothesis, double* cost, double* grid_cost,
+                   double give_up_above = std::numeric_limits<double>::max()) {
     float best_alpha = std::exp(hypothesis.log_alpha);
     glm::vec3 best_f0 = hypothesis.f0;
     double best_cost = std::numeric_limits<double>::max();
@@ -346,6 +353,13 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     Eigen::Matrix<double, 7, 1> start;
     start << hypothesis.diffuse.x, hypothesis.diffuse.y, hypothesis.diffuse.z, best_f0.x, best_f0.y,
         best_f0.z, std::log(best_alpha);
+    *grid_cost = best_cost;
+    if (best_cost > give_up_above) {
+      Eigen::Matrix<double, 9, 1> p = Eigen::Matrix<double, 9, 1>::Zero();
+      p.head<7>() = start;
+      *cost = std::numeric_limits<double>::max();
+      return p;
+    }
     Eigen::Matrix<double, 9, 1> p =
         options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
                                : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
@@ -356,8 +370,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     }
     return p;
   };
-  double cost = 0;
-  Eigen::Matrix<double, 9, 1> p = solve(prior, &cost);
+  double cost = 0, grid_cost = 0;
+  Eigen::Matrix<double, 9, 1> p = solve(prior, &cost, &grid_cost);
   // A texel with (almost) no diffuse reflection may be metal, whose clipped highlight leaves
   // only the lobe's tails, where D ~ alpha^2 / sin^4: F0 alpha^2 is then all the data fix, and
   // the dielectric prior would pick a dim, wide lobe. Fit the metal hypothesis as well and keep
@@ -368,7 +382,11 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     // may be the metal's own wide lobe.
     const TexelPrior metal =
         MetalPrior(prior, glm::vec3(p[0] + p[3], p[1] + p[4], p[2] + p[5]), options);
-    const Eigen::Matrix<double, 9, 1> q = solve(metal, &metal_cost);
+    // A metal whose best start explains the samples several times worse than the dielectric's
+    // start (a texel with a real diffuse term) is not worth its LM: half the fit's time.
+    double metal_grid_cost = 0;
+    const Eigen::Matrix<double, 9, 1> q =
+        solve(metal, &metal_cost, &metal_grid_cost, kHopelessStartRatio * grid_cost);
     if (metal_cost < cost) p = q;
   }
 
