@@ -334,8 +334,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   if (int(samples.size()) < options.min_samples) return fit;
 
   // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
-  // `grid_cost` receives the start's cost; above `give_up_above` the LM is not run and `cost`
-  // is infinite.
+  // `grid_cost` (when given) receives the start's cost; above `give_up_above` the LM is not run.
+  // Unsolved (given up, or the LM diverged), it returns the start at infinite `cost`.
   auto solve = [&](const TexelPrior& hypothesis, double* cost, double* grid_cost,
                    double give_up_above = std::numeric_limits<double>::max()) {
     float best_alpha = std::exp(hypothesis.log_alpha);
@@ -353,21 +353,16 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     Eigen::Matrix<double, 7, 1> start;
     start << hypothesis.diffuse.x, hypothesis.diffuse.y, hypothesis.diffuse.z, best_f0.x, best_f0.y,
         best_f0.z, std::log(best_alpha);
-    *grid_cost = best_cost;
-    if (best_cost > give_up_above) {
-      Eigen::Matrix<double, 9, 1> p = Eigen::Matrix<double, 9, 1>::Zero();
-      p.head<7>() = start;
-      *cost = std::numeric_limits<double>::max();
-      return p;
+    if (grid_cost != nullptr) *grid_cost = best_cost;
+    Eigen::Matrix<double, 9, 1> p;
+    if (best_cost <= give_up_above) {
+      p = options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
+                                 : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
+      if (p.allFinite()) return p;
     }
-    Eigen::Matrix<double, 9, 1> p =
-        options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
-                               : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
-    if (!p.allFinite()) {
-      p.setZero();
-      p.head<7>() = start;
-      *cost = std::numeric_limits<double>::max();
-    }
+    p.setZero();
+    p.head<7>() = start;
+    *cost = std::numeric_limits<double>::max();
     return p;
   };
   double cost = 0, grid_cost = 0;
@@ -384,9 +379,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
         MetalPrior(prior, glm::vec3(p[0] + p[3], p[1] + p[4], p[2] + p[5]), options);
     // A metal whose best start explains the samples several times worse than the dielectric's
     // start (a texel with a real diffuse term) is not worth its LM: half the fit's time.
-    double metal_grid_cost = 0;
     const Eigen::Matrix<double, 9, 1> q =
-        solve(metal, &metal_cost, &metal_grid_cost, kHopelessStartRatio * grid_cost);
+        solve(metal, &metal_cost, nullptr, kHopelessStartRatio * grid_cost);
     if (metal_cost < cost) p = q;
   }
 

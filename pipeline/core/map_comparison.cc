@@ -50,13 +50,6 @@ struct SpecularErrors {
   }
 };
 
-// The fit's confidence at an atlas pixel, or -1 where the bundle has no confidence map.
-float ConfidenceAt(const MaterialMaps& maps, int x, int y, int resolution) {
-  const Image& c = maps.confidence;
-  if (c.width != resolution || c.height != resolution || c.channels < 1) return -1.0f;
-  return c.At(x, y, 0);
-}
-
 constexpr float kConfident = 0.5f;  // the split of the confidence breakdown
 
 }  // namespace
@@ -89,6 +82,9 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
   double squared = 0;
   size_t values = 0;
   SpecularErrors all, confident, unconfident;
+  const Image& confidence = bundle.maps.confidence;  // older bundles may have none
+  const bool has_confidence =
+      confidence.width == res && confidence.height == res && confidence.channels >= 1;
   for (size_t t = 0; t < atlas.Count(); ++t) {
     if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
     const uint32_t texel = atlas.texel_of_index[t];
@@ -107,9 +103,9 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     const double alpha_error =
         std::abs(bundle.maps.ggx_alpha.At(x, y, 0) - alpha.Bilinear(pa.x, pa.y, 0));
     all.Add(metal, fit_f0, true_f0, alpha_error);
-    const float confidence = ConfidenceAt(bundle.maps, x, y, res);
-    if (confidence >= 0) {
-      (confidence >= kConfident ? confident : unconfident).Add(metal, fit_f0, true_f0, alpha_error);
+    if (has_confidence) {
+      (confidence.At(x, y, 0) >= kConfident ? confident : unconfident)
+          .Add(metal, fit_f0, true_f0, alpha_error);
     }
   }
   if (values == 0) Fail("no texel is seen by {} photos; nothing to compare", min_photos);
@@ -121,7 +117,7 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
   out["dielectric_texels"] = all.dielectric_f0.size();
   // Whether the confidence map says where the fit can be trusted: the same errors over the
   // texels above and below the split.
-  if (!confident.alpha.empty() || !unconfident.alpha.empty()) {
+  if (has_confidence) {
     out["by_confidence"] = {{"split", kConfident},
                             {"confident", confident.Summary()},
                             {"unconfident", unconfident.Summary()}};
