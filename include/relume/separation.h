@@ -17,9 +17,9 @@
 namespace relume {
 
 struct SeparationOptions {
-  int resolution = 1024;         // atlas texels per side
-  float min_cosine = 0.1f;       // drop samples more grazing than this (n.v and n.l)
-  float mask_threshold = 0.5f;   // mask value above which a pixel is object
+  int resolution = 1024;              // atlas texels per side
+  float min_cosine = 0.1f;            // drop samples more grazing than this (n.v and n.l)
+  float mask_threshold = 0.5f;        // mask value above which a pixel is object
   std::vector<std::string> held_out;  // photos left out by name (for validation)
   // Every Nth photo of the shoot's order (the Nth, 2Nth, ...) is also left out, so that the
   // report can predict photos the fit never saw; 0 = none.
@@ -46,8 +46,7 @@ SampleGeometry ObservationGeometry(const glm::vec3& x, const glm::vec3& n,
 // The cameras in `cameras` that have a photo in the shoot, in the shoot's order, with the
 // intrinsics rescaled to the photos' actual size. Photos without a camera are reported.
 CameraSet MatchCamerasToShoot(const Shoot& shoot, const CameraSet& cameras);
-std::vector<PhotoGeometry> PhotoGeometries(const CameraSet& cameras,
-                                           const FlashCalibration& flash);
+std::vector<PhotoGeometry> PhotoGeometries(const CameraSet& cameras, const FlashCalibration& flash);
 
 // The photos of `cameras` (in order) that separate leaves out: those named in
 // `options.held_out` and every `holdout_every`-th one.
@@ -70,11 +69,15 @@ glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observat
                           size_t count, const std::vector<PhotoGeometry>& photos,
                           double flash_intensity);
 
-// METHOD §1 and §3: each sample's specular residual S_i = I_i - (rho_d/pi) E (n.l_i)/r_i^2
-// turned into the microfacet sample M_i = 4 S_i r_i^2 (n.v_i) / E, with rho_d the fitted
-// albedo (`diffuse` at atlas resolution). The IBR renderer blends these.
+// METHOD §1 and §3: each sample's specular residual S_i = I_i - (rho_d/pi) (E (n.l_i)/r_i^2
+// + E_ind,i) turned into the microfacet sample M_i = 4 S_i r_i^2 (n.v_i) / E, with rho_d the
+// fitted albedo (`diffuse` at atlas resolution). `indirect`, when given, holds E_ind per
+// observation (FlashInterreflection, as the fit had it): the flash light a concavity gets off
+// its own walls is diffuse, not specular, and the renderer's bounces add it again under any
+// light. The IBR renderer blends these.
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,
-                              const Image& diffuse);
+                              const Image& diffuse,
+                              const std::vector<glm::vec3>* indirect = nullptr);
 
 }  // namespace relume

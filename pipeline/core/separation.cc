@@ -25,8 +25,7 @@ void SeparationOptions::Check() const {
   }
 }
 
-std::vector<std::string> HeldOutPhotos(const CameraSet& cameras,
-                                       const SeparationOptions& options) {
+std::vector<std::string> HeldOutPhotos(const CameraSet& cameras, const SeparationOptions& options) {
   std::vector<std::string> out;
   for (size_t p = 0; p < cameras.cameras.size(); ++p) {
     const std::string& name = cameras.cameras[p].image_name;
@@ -113,7 +112,8 @@ glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observat
     const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
     if (g.n_dot_l <= 0 || obs[i].saturated) continue;
     // rho = I pi r^2 / (E n.l): the Lambertian reading of the datasets' flash calibration.
-    values.push_back({g.n_dot_h, g.n_dot_l, obs[i].radiance * float(kPi * g.r2 / (flash_intensity * g.n_dot_l))});
+    values.push_back({g.n_dot_h, g.n_dot_l,
+                      obs[i].radiance * float(kPi * g.r2 / (flash_intensity * g.n_dot_l))});
   }
   if (values.empty()) return glm::vec3(0.0f);
   // Far from the peak, but not grazing: a grazing sample divides normal and registration
@@ -175,8 +175,7 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
   SeparationResult result;
   result.atlas = RasterizeAtlas(mesh, options.resolution);
   const TexelAtlas& atlas = result.atlas;
-  spdlog::info("Atlas {}x{}: {} surface texels", atlas.resolution, atlas.resolution,
-               atlas.Count());
+  spdlog::info("Atlas {}x{}: {} surface texels", atlas.resolution, atlas.resolution, atlas.Count());
   const RayScene scene(mesh);
   const std::vector<PhotoGeometry> photos = PhotoGeometries(cameras, shoot.flash);
   result.held_out = HeldOutPhotos(cameras, options);
@@ -192,9 +191,10 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
   const std::vector<double> exposure = ExposureNormalisation(exifs);
   for (size_t p = 0; p < exposure.size(); ++p) {
     if (std::abs(exposure[p] - 1.0) > 1e-3) {
-      spdlog::info("{}: flash exposure (ISO {}, f/{}) differs from the shoot's; pixel values "
-                   "scaled by {:.3f}",
-                   cameras.cameras[p].image_name, exifs[p].iso, exifs[p].f_number, exposure[p]);
+      spdlog::info(
+          "{}: flash exposure (ISO {}, f/{}) differs from the shoot's; pixel values "
+          "scaled by {:.3f}",
+          cameras.cameras[p].image_name, exifs[p].iso, exifs[p].f_number, exposure[p]);
     }
   }
 
@@ -219,36 +219,39 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
     }
     ++result.photos_used;
     std::mutex merge;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
-                      [&](const tbb::blocked_range<size_t>& range) {
-      std::vector<PendingSample> local;
-      for (size_t t = range.begin(); t != range.end(); ++t) {
-        const glm::vec3& x = atlas.positions[t];
-        const glm::vec3& n = atlas.normals[t];
-        const SampleGeometry g = ObservationGeometry(x, n, photos[p]);
-        if (g.n_dot_v < options.min_cosine || g.n_dot_l < options.min_cosine) continue;
-        glm::dvec2 pixel;
-        if (!camera.Project(glm::dvec3(x), &pixel)) continue;
-        const int px = int(pixel.x), py = int(pixel.y);
-        if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold)) continue;
-        // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
-        const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
-        if (!scene.Visible(x, n, photos[p].center)) continue;
-        const bool clipped = NearSaturated(photo, bx, by);
-        const glm::vec3 radiance =
-            float(exposure[p]) * glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
-        local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped ? 1u : 0u}});
-      }
-      std::lock_guard<std::mutex> lock(merge);
-      pending.insert(pending.end(), local.begin(), local.end());
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
+        [&](const tbb::blocked_range<size_t>& range) {
+          std::vector<PendingSample> local;
+          for (size_t t = range.begin(); t != range.end(); ++t) {
+            const glm::vec3& x = atlas.positions[t];
+            const glm::vec3& n = atlas.normals[t];
+            const SampleGeometry g = ObservationGeometry(x, n, photos[p]);
+            if (g.n_dot_v < options.min_cosine || g.n_dot_l < options.min_cosine) continue;
+            glm::dvec2 pixel;
+            if (!camera.Project(glm::dvec3(x), &pixel)) continue;
+            const int px = int(pixel.x), py = int(pixel.y);
+            if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold)) continue;
+            // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
+            const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
+            if (!scene.Visible(x, n, photos[p].center)) continue;
+            const bool clipped = NearSaturated(photo, bx, by);
+            const glm::vec3 radiance =
+                float(exposure[p]) *
+                glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
+            local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped ? 1u : 0u}});
+          }
+          std::lock_guard<std::mutex> lock(merge);
+          pending.insert(pending.end(), local.begin(), local.end());
+        });
   }
   progress.Done();
 
   // Compressed rows, ordered by photo within each texel for determinism.
-  std::stable_sort(pending.begin(), pending.end(), [](const PendingSample& a, const PendingSample& b) {
-    return a.texel != b.texel ? a.texel < b.texel : a.obs.photo < b.obs.photo;
-  });
+  std::stable_sort(pending.begin(), pending.end(),
+                   [](const PendingSample& a, const PendingSample& b) {
+                     return a.texel != b.texel ? a.texel < b.texel : a.obs.photo < b.obs.photo;
+                   });
   SampleStack& stack = result.samples;
   stack.offsets.assign(atlas.Count() + 1, 0);
   for (const PendingSample& s : pending) ++stack.offsets[s.texel + 1];
@@ -266,26 +269,29 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
     result.diffuse_estimate.SetRgb(int(texel % atlas.resolution), int(texel / atlas.resolution),
                                    rho);
   });
-  spdlog::info("{} samples from {} photos ({:.1f} per texel)", stack.obs.size(),
-               result.photos_used, double(stack.obs.size()) / double(atlas.Count()));
+  spdlog::info("{} samples from {} photos ({:.1f} per texel)", stack.obs.size(), result.photos_used,
+               double(stack.obs.size()) / double(atlas.Count()));
   return result;
 }
 
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,
-                              const Image& diffuse) {
+                              const Image& diffuse, const std::vector<glm::vec3>* indirect) {
+  if (indirect && indirect->size() != samples.obs.size()) {
+    Fail("{} interreflection values for {} samples", indirect->size(), samples.obs.size());
+  }
   SampleStack out = samples;
   const float e = float(flash_intensity);
   tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
     const uint32_t texel = atlas.texel_of_index[t];
-    const glm::vec3 rho =
-        diffuse.Rgb(int(texel % atlas.resolution), int(texel / atlas.resolution));
+    const glm::vec3 rho = diffuse.Rgb(int(texel % atlas.resolution), int(texel / atlas.resolution));
     for (uint64_t k = out.offsets[t]; k < out.offsets[t + 1]; ++k) {
       Observation& o = out.obs[k];
-      const SampleGeometry g = ObservationGeometry(atlas.positions[t], atlas.normals[t],
-                                                   photos[o.photo]);
-      const glm::vec3 residual =
-          o.radiance - rho / float(kPi) * e * std::max(g.n_dot_l, 0.0f) / g.r2;
+      const SampleGeometry g =
+          ObservationGeometry(atlas.positions[t], atlas.normals[t], photos[o.photo]);
+      const glm::vec3 irradiance = glm::vec3(e * std::max(g.n_dot_l, 0.0f) / g.r2) +
+                                   (indirect ? (*indirect)[k] : glm::vec3(0.0f));
+      const glm::vec3 residual = o.radiance - rho / float(kPi) * irradiance;
       o.radiance = 4.0f * residual * g.r2 * std::max(g.n_dot_v, 0.0f) / e;
     }
   });

@@ -3,56 +3,75 @@
 #include <spdlog/spdlog.h>
 
 #include "relume/bundle.h"
+#include "relume/interreflection.h"
+#include "relume/json_io.h"
 #include "relume/separation.h"
 #include "relume/stage.h"
 
 int main(int argc, char** argv) {
   std::string shoot_dir, workspace;
   bool force = false;
-  return relume::StageMain("bake", argc, argv, [&](CLI::App& app) {
-    app.add_option("shoot", shoot_dir, "Shoot folder")->required();
-    app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
-    app.add_flag("--force", force, "Rerun even when up to date");
-  }, [&] {
-    const relume::fs::path ws(workspace);
-    const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
-    relume::StageRun run(ws, "bundle", {{"schema_version", relume::kBundleSchemaVersion}},
-                         {ws / "mesh", ws / "separate", ws / "fit", shoot_json});
-    if (!force && run.UpToDate()) {
-      spdlog::info("bundle is up to date; skipping (use --force to rerun)");
-      return;
-    }
-    relume::Bundle bundle;
-    spdlog::info("[1/3] reading the mesh, atlas, samples and maps");
-    bundle.flash = relume::ReadFlashCalibration(shoot_json);
-    bundle.mesh = relume::ReadMesh(ws / "mesh" / "mesh.obj");
-    bundle.cameras = relume::ReadCamerasJson(ws / "separate" / "cameras.json");
-    bundle.atlas = relume::ReadAtlas(ws / "separate" / "atlas.bin");
-    const relume::SampleStack samples =
-        relume::ReadSampleStack(ws / "separate" / "samples.bin", bundle.atlas.Count(),
-                                uint32_t(bundle.cameras.cameras.size()));
-    const relume::fs::path maps = ws / "fit" / "maps";
-    bundle.maps.diffuse_albedo = relume::ReadImage(maps / "diffuse_albedo.exr", true);
-    bundle.maps.specular_f0 = relume::ReadImage(maps / "specular_f0.exr", true);
-    bundle.maps.ggx_alpha = relume::ReadImage(maps / "ggx_alpha.exr", true);
-    bundle.maps.normal = relume::ReadImage(maps / "normal.exr", true);
-    bundle.maps.fit_error = relume::ReadImage(maps / "fit_error.exr", true);
-    bundle.maps.confidence = relume::ReadImage(maps / "confidence.exr", true);
-    spdlog::info("[2/3] microfacet samples for image-based relighting");
-    bundle.ibr_samples = relume::MicrofacetSamples(
-        bundle.atlas, samples, relume::PhotoGeometries(bundle.cameras, bundle.flash),
-        bundle.flash.intensity, bundle.maps.diffuse_albedo);
-    bundle.provenance = {{"stages", relume::Json::object()}};
-    for (const char* stage : {"sfm", "mesh", "separate", "fit"}) {
-      const relume::fs::path record = ws / stage / "record.json";
-      if (relume::fs::exists(record)) {
-        const relume::Json json = relume::ReadJsonFile(record);
-        bundle.provenance["stages"][stage] = {{"parameters", json.value("parameters", relume::Json())},
-                                              {"summary", json.value("summary", relume::Json())}};
-      }
-    }
-    spdlog::info("[3/3] writing the bundle");
-    relume::WriteBundle(run.Output(), bundle);
-    run.Commit({{"texels", bundle.atlas.Count()}, {"photos", bundle.cameras.cameras.size()}});
-  });
+  return relume::StageMain(
+      "bake", argc, argv,
+      [&](CLI::App& app) {
+        app.add_option("shoot", shoot_dir, "Shoot folder")->required();
+        app.add_option("--workspace,-w", workspace, "Workspace folder")->required();
+        app.add_flag("--force", force, "Rerun even when up to date");
+      },
+      [&] {
+        const relume::fs::path ws(workspace);
+        const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
+        relume::StageRun run(ws, "bundle", {{"schema_version", relume::kBundleSchemaVersion}},
+                             {ws / "mesh", ws / "separate", ws / "fit", shoot_json});
+        if (!force && run.UpToDate()) {
+          spdlog::info("bundle is up to date; skipping (use --force to rerun)");
+          return;
+        }
+        relume::Bundle bundle;
+        spdlog::info("[1/3] reading the mesh, atlas, samples and maps");
+        bundle.flash = relume::ReadFlashCalibration(shoot_json);
+        bundle.mesh = relume::ReadMesh(ws / "mesh" / "mesh.obj");
+        bundle.cameras = relume::ReadCamerasJson(ws / "separate" / "cameras.json");
+        bundle.atlas = relume::ReadAtlas(ws / "separate" / "atlas.bin");
+        const relume::SampleStack samples =
+            relume::ReadSampleStack(ws / "separate" / "samples.bin", bundle.atlas.Count(),
+                                    uint32_t(bundle.cameras.cameras.size()));
+        const relume::fs::path maps = ws / "fit" / "maps";
+        bundle.maps.diffuse_albedo = relume::ReadImage(maps / "diffuse_albedo.exr", true);
+        bundle.maps.specular_f0 = relume::ReadImage(maps / "specular_f0.exr", true);
+        bundle.maps.ggx_alpha = relume::ReadImage(maps / "ggx_alpha.exr", true);
+        bundle.maps.normal = relume::ReadImage(maps / "normal.exr", true);
+        bundle.maps.fit_error = relume::ReadImage(maps / "fit_error.exr", true);
+        bundle.maps.confidence = relume::ReadImage(maps / "confidence.exr", true);
+        spdlog::info("[2/3] microfacet samples for image-based relighting");
+        const std::vector<relume::PhotoGeometry> photos =
+            relume::PhotoGeometries(bundle.cameras, bundle.flash);
+        // The residuals leave out what the fit explained as diffuse: the flash light off the
+        // object's own walls too, with the fit's ray count and its albedo.
+        const relume::Json fit_record = relume::ReadJsonFile(ws / "fit" / "record.json");
+        const int interreflection_rays =
+            fit_record.value("parameters", relume::Json::object()).value("interreflection_rays", 0);
+        std::vector<glm::vec3> indirect;
+        if (interreflection_rays > 0) {
+          indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
+                                                  bundle.flash.intensity,
+                                                  bundle.maps.diffuse_albedo, interreflection_rays);
+        }
+        bundle.ibr_samples = relume::MicrofacetSamples(
+            bundle.atlas, samples, photos, bundle.flash.intensity, bundle.maps.diffuse_albedo,
+            indirect.empty() ? nullptr : &indirect);
+        bundle.provenance = {{"stages", relume::Json::object()}};
+        for (const char* stage : {"sfm", "mesh", "separate", "fit"}) {
+          const relume::fs::path record = ws / stage / "record.json";
+          if (relume::fs::exists(record)) {
+            const relume::Json json = relume::ReadJsonFile(record);
+            bundle.provenance["stages"][stage] = {
+                {"parameters", json.value("parameters", relume::Json())},
+                {"summary", json.value("summary", relume::Json())}};
+          }
+        }
+        spdlog::info("[3/3] writing the bundle");
+        relume::WriteBundle(run.Output(), bundle);
+        run.Commit({{"texels", bundle.atlas.Count()}, {"photos", bundle.cameras.cameras.size()}});
+      });
 }
