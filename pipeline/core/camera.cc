@@ -23,18 +23,24 @@ glm::dvec2 Intrinsics::Distort(glm::dvec2 u) const {
 
 glm::dvec2 Intrinsics::Undistort(glm::dvec2 d) const {
   if (!HasDistortion()) return d;
-  // Newton's method on Distort(u) = d with a numeric Jacobian; converges in a few steps for
-  // photographic lenses (as COLMAP's iterative undistortion does).
+  // Newton's method on Distort(u) = d with the analytic Jacobian; converges in a few steps for
+  // photographic lenses (as COLMAP's iterative undistortion does). Every camera ray of a render
+  // from a photo's pose comes through here.
   glm::dvec2 u = d;
   for (int iter = 0; iter < 20; ++iter) {
-    const glm::dvec2 f = Distort(u) - d;
+    const double x = u.x, y = u.y, r2 = x * x + y * y;
+    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double radial_dr2 = k1 + r2 * (2 * k2 + r2 * 3 * k3);
+    const glm::dvec2 f = glm::dvec2(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+                                    y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y) -
+                         d;
     if (std::abs(f.x) + std::abs(f.y) < 1e-12) break;
-    const double h = 1e-7;
-    const glm::dvec2 fx = (Distort(u + glm::dvec2(h, 0)) - Distort(u)) / h;
-    const glm::dvec2 fy = (Distort(u + glm::dvec2(0, h)) - Distort(u)) / h;
-    const double det = fx.x * fy.y - fy.x * fx.y;
+    const double dxdx = radial + 2 * x * x * radial_dr2 + 2 * p1 * y + 6 * p2 * x;
+    const double dxdy = 2 * x * y * radial_dr2 + 2 * p1 * x + 2 * p2 * y;  // = d(y_d)/dx
+    const double dydy = radial + 2 * y * y * radial_dr2 + 6 * p1 * y + 2 * p2 * x;
+    const double det = dxdx * dydy - dxdy * dxdy;
     if (std::abs(det) < 1e-15) break;
-    u -= glm::dvec2((fy.y * f.x - fy.x * f.y) / det, (-fx.y * f.x + fx.x * f.y) / det);
+    u -= glm::dvec2((dydy * f.x - dxdy * f.y) / det, (dxdx * f.y - dxdy * f.x) / det);
   }
   return u;
 }
@@ -155,8 +161,11 @@ CameraSet ReadCamerasJson(const std::filesystem::path& path) {
       intr.fy = RequireNumber(list[i], "fy", where);
       intr.cx = RequireNumber(list[i], "cx", where);
       intr.cy = RequireNumber(list[i], "cy", where);
-      for (auto [key, value] : {std::pair{"k1", &intr.k1}, {"k2", &intr.k2}, {"k3", &intr.k3},
-                                {"p1", &intr.p1}, {"p2", &intr.p2}}) {
+      for (auto [key, value] : {std::pair{"k1", &intr.k1},
+                                {"k2", &intr.k2},
+                                {"k3", &intr.k3},
+                                {"p1", &intr.p1},
+                                {"p2", &intr.p2}}) {
         if (list[i].contains(key)) *value = RequireNumber(list[i], key, where);
       }
       intr.Check(where);
@@ -183,10 +192,20 @@ void WriteCamerasJson(const std::filesystem::path& path, const CameraSet& set) {
   Json list = Json::array();
   for (const Camera& c : set.cameras) {
     const Intrinsics& in = c.intrinsics;
-    list.push_back({{"image_name", c.image_name}, {"width", in.width}, {"height", in.height},
-                    {"fx", in.fx}, {"fy", in.fy}, {"cx", in.cx}, {"cy", in.cy},
-                    {"k1", in.k1}, {"k2", in.k2}, {"k3", in.k3}, {"p1", in.p1}, {"p2", in.p2},
-                    {"R", Mat3ToJson(c.R)}, {"t", Vec3ToJson(c.t)}});
+    list.push_back({{"image_name", c.image_name},
+                    {"width", in.width},
+                    {"height", in.height},
+                    {"fx", in.fx},
+                    {"fy", in.fy},
+                    {"cx", in.cx},
+                    {"cy", in.cy},
+                    {"k1", in.k1},
+                    {"k2", in.k2},
+                    {"k3", in.k3},
+                    {"p1", in.p1},
+                    {"p2", in.p2},
+                    {"R", Mat3ToJson(c.R)},
+                    {"t", Vec3ToJson(c.t)}});
   }
   Json json = {{"format", "relume-cameras"},
                {"version", 1},
@@ -197,14 +216,14 @@ void WriteCamerasJson(const std::filesystem::path& path, const CameraSet& set) {
 
 CameraSet ReadCameras(const std::filesystem::path& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) Fail("{}: camera file or folder not found", path.string());
+  if (!std::filesystem::exists(path, ec))
+    Fail("{}: camera file or folder not found", path.string());
   if (std::filesystem::is_directory(path, ec)) return ReadColmapModel(path).cameras;
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   if (ext == ".xml") return ReadMetashapeXml(path);
   if (ext == ".json") return ReadCamerasJson(path);
-  Fail("{}: unknown camera format (expected .json, .xml or a COLMAP model folder)",
-       path.string());
+  Fail("{}: unknown camera format (expected .json, .xml or a COLMAP model folder)", path.string());
 }
 
 }  // namespace relume
