@@ -31,6 +31,11 @@ struct Bundle {
 void WriteBundle(const std::filesystem::path& dir, const Bundle& bundle);
 // Verifies the manifest (schema, safe relative paths, sizes, checksums) and reads the bundle.
 Bundle ReadBundle(const std::filesystem::path& dir);
+// Makes the bundle as if only `count` of its photos, spread evenly over the shoot's order, had
+// been taken (all of them when it has no more): their cameras and image-based samples,
+// renumbered, in place. The maps stay as fitted from every photo. For timing the image-based
+// renderer, whose cost grows with the samples per texel, at a photo count the shoot lacks.
+void KeepPhotoSubset(Bundle* bundle, size_t count);
 // Every problem found in a bundle, empty when it is valid (`relume validate`).
 std::vector<std::string> ValidateBundle(const std::filesystem::path& dir);
 

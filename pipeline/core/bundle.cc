@@ -55,7 +55,9 @@ void WriteBundle(const fs::path& dir, const Bundle& bundle) {
   Json maps = Json::object();
   auto add = [&](const std::string& relative, const std::string& role) {
     const fs::path path = dir / relative;
-    files.push_back({{"path", relative}, {"role", role}, {"bytes", fs::file_size(path)},
+    files.push_back({{"path", relative},
+                     {"role", role},
+                     {"bytes", fs::file_size(path)},
                      {"sha256", Sha256File(path)}});
   };
   WriteMeshObj(dir / "mesh.obj", bundle.mesh);
@@ -134,13 +136,13 @@ std::vector<std::string> ValidateBundle(const fs::path& dir) {
     }
     const std::string relative = entry["path"].get<std::string>();
     if (!IsSafeRelativePath(relative)) {
-      problems.push_back(fmt::format("{}: path \"{}\" leaves the bundle (absolute or \"..\")",
-                                     where, relative));
+      problems.push_back(
+          fmt::format("{}: path \"{}\" leaves the bundle (absolute or \"..\")", where, relative));
       continue;
     }
     if (ThroughSymlink(dir, relative)) {
-      problems.push_back(fmt::format("{}: \"{}\" is a symbolic link; bundles hold plain files",
-                                     where, relative));
+      problems.push_back(
+          fmt::format("{}: \"{}\" is a symbolic link; bundles hold plain files", where, relative));
       continue;
     }
     const fs::path path = dir / relative;
@@ -150,8 +152,8 @@ std::vector<std::string> ValidateBundle(const fs::path& dir) {
     }
     const uint64_t bytes = fs::file_size(path, ec);
     if (bytes != entry["bytes"].get<uint64_t>()) {
-      problems.push_back(fmt::format("{}: size {} does not match the manifest's {}",
-                                     path.string(), bytes, entry["bytes"].get<uint64_t>()));
+      problems.push_back(fmt::format("{}: size {} does not match the manifest's {}", path.string(),
+                                     bytes, entry["bytes"].get<uint64_t>()));
       continue;
     }
     if (Sha256File(path) != entry["sha256"].get<std::string>()) {
@@ -164,7 +166,8 @@ std::vector<std::string> ValidateBundle(const fs::path& dir) {
   for (const MapRole& map : kMapRoles) required.push_back(map.role);
   for (const std::string& role : required) {
     if (std::count(roles.begin(), roles.end(), role) != 1) {
-      problems.push_back(fmt::format("{}: needs exactly one valid file with role \"{}\"", where, role));
+      problems.push_back(
+          fmt::format("{}: needs exactly one valid file with role \"{}\"", where, role));
     }
   }
   return problems;
@@ -202,6 +205,36 @@ Bundle ReadBundle(const fs::path& dir) {
                                        uint32_t(bundle.cameras.cameras.size()));
   bundle.provenance = manifest.value("provenance", Json::object());
   return bundle;
+}
+
+void KeepPhotoSubset(Bundle* bundle, size_t count) {
+  std::vector<Camera>& cameras = bundle->cameras.cameras;
+  const size_t total = cameras.size();
+  if (count == 0) Fail("a photo subset needs at least one photo");
+  if (count >= total) return;
+  std::vector<int64_t> renumbered(total, -1);
+  for (size_t k = 0; k < count; ++k) {
+    const size_t photo = k * total / count;  // strictly increasing, as count < total
+    renumbered[photo] = int64_t(k);
+    cameras[k] = cameras[photo];
+  }
+  cameras.resize(count);
+  // Compacted in place: the write position never passes the read position.
+  SampleStack& samples = bundle->ibr_samples;
+  size_t kept = 0;
+  for (size_t t = 0; t < samples.TexelCount(); ++t) {
+    const uint64_t begin = samples.offsets[t], end = samples.offsets[t + 1];
+    samples.offsets[t] = kept;
+    for (uint64_t i = begin; i < end; ++i) {
+      const int64_t photo = renumbered[samples.obs[i].photo];
+      if (photo < 0) continue;
+      samples.obs[kept] = samples.obs[i];
+      samples.obs[kept++].photo = uint32_t(photo);
+    }
+  }
+  if (!samples.offsets.empty()) samples.offsets.back() = kept;
+  samples.obs.resize(kept);
+  samples.obs.shrink_to_fit();
 }
 
 }  // namespace relume

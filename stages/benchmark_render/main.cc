@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
   std::string bundle_dir, lights_file, light_name, photo, json_out;
   double megapixels = 1.0;
   int frames = 3;
+  int photos = 0;
   std::vector<std::string> methods = {"ibr", "fitted"};
   std::string shadow_rows = "both";
   bool fill = false;
@@ -128,6 +129,10 @@ int main(int argc, char** argv) {
         app.add_flag("--fill", fill,
                      "Move the camera along its axis until the object fills the frame (a photo's "
                      "pose leaves most pixels empty)");
+        app.add_option("--photos", photos,
+                       "Keep only this many of the bundle's photos, evenly spread (0: all): the "
+                       "image-based method's time at another photo count")
+            ->capture_default_str();
         app.add_option("--json", json_out, "Also write the figures as JSON");
         flags.Declare(app);
       },
@@ -135,7 +140,9 @@ int main(int argc, char** argv) {
         if (!(megapixels > 0.001 && megapixels <= 64))
           relume::Fail("--megapixels must be in (0, 64]");
         if (frames < 1 || frames > 100) relume::Fail("--frames must be in [1, 100]");
-        const relume::Bundle bundle = relume::ReadBundle(bundle_dir);
+        if (photos < 0) relume::Fail("--photos must be 0 (all) or a photo count");
+        relume::Bundle bundle = relume::ReadBundle(bundle_dir);
+        if (photos > 0) relume::KeepPhotoSubset(&bundle, size_t(photos));
         const std::vector<relume::Light> lights = relume::ReadLights(lights_file);
         const relume::Light& light = ChooseLight(lights, light_name);
         relume::CameraSet views = photo.empty() ? relume::PhotoViews(bundle, 1)

@@ -1,6 +1,7 @@
 // The relightable bundle: write, read back, and refuse tampered or hostile bundles.
 #include "relume/bundle.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -20,8 +21,8 @@ namespace fs = std::filesystem;
 // A 0.2 m square in the z = 0 plane, two triangles, UVs covering [0.1, 0.9]^2.
 Mesh SquareMesh() {
   Mesh mesh;
-  mesh.positions = {{-0.1f, -0.1f, 0.0f}, {0.1f, -0.1f, 0.0f}, {0.1f, 0.1f, 0.0f},
-                    {-0.1f, 0.1f, 0.0f}};
+  mesh.positions = {
+      {-0.1f, -0.1f, 0.0f}, {0.1f, -0.1f, 0.0f}, {0.1f, 0.1f, 0.0f}, {-0.1f, 0.1f, 0.0f}};
   mesh.faces = {{0, 1, 2}, {0, 2, 3}};
   const glm::vec2 uv[4] = {{0.1f, 0.1f}, {0.9f, 0.1f}, {0.9f, 0.9f}, {0.1f, 0.9f}};
   for (const glm::uvec3& f : mesh.faces) {
@@ -121,7 +122,8 @@ TEST_F(BundleTest, RoundTrip) {
   for (size_t i = 0; i < r.mesh.positions.size(); ++i) {
     EXPECT_NEAR(glm::length(r.mesh.positions[i] - bundle_.mesh.positions[i]), 0.0f, 1e-6f);
   }
-  for (size_t i = 0; i < r.mesh.faces.size(); ++i) EXPECT_EQ(r.mesh.faces[i], bundle_.mesh.faces[i]);
+  for (size_t i = 0; i < r.mesh.faces.size(); ++i)
+    EXPECT_EQ(r.mesh.faces[i], bundle_.mesh.faces[i]);
   for (size_t i = 0; i < r.mesh.corner_uvs.size(); ++i) {
     EXPECT_NEAR(glm::length(r.mesh.corner_uvs[i] - bundle_.mesh.corner_uvs[i]), 0.0f, 1e-6f);
   }
@@ -188,8 +190,8 @@ TEST_F(BundleTest, ChangedByteFailsChecksum) {
   const fs::path map = dir_ / "maps" / "ggx_alpha.exr";
   std::vector<uint8_t> bytes = ReadBinaryFile(map);
   bytes[bytes.size() - 3] ^= 0x01;
-  std::ofstream(map, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                             std::streamsize(bytes.size()));
+  std::ofstream(map, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
   ExpectRefused(dir_, "checksum");
 }
 
@@ -202,8 +204,8 @@ TEST_F(BundleTest, HostilePathsRefused) {
   const Json good = ReadManifest(dir_);
   // A real file outside the bundle, so a reader that follows the path would find it.
   std::ofstream(dir_.parent_path() / "x") << "outside";
-  for (const std::string path : {"../x", "/etc/passwd", "maps/../../x", "maps/./ggx_alpha.exr",
-                                 "maps//ggx_alpha.exr", ""}) {
+  for (const std::string path :
+       {"../x", "/etc/passwd", "maps/../../x", "maps/./ggx_alpha.exr", "maps//ggx_alpha.exr", ""}) {
     SCOPED_TRACE(path);
     Json manifest = good;
     for (Json& entry : manifest["files"]) {
@@ -213,7 +215,8 @@ TEST_F(BundleTest, HostilePathsRefused) {
     ExpectRefused(dir_, "invalid bundle");
     const std::vector<std::string> problems = ValidateBundle(dir_);
     bool names_path = false;
-    for (const std::string& p : problems) names_path |= p.find("\"" + path + "\"") != std::string::npos;
+    for (const std::string& p : problems)
+      names_path |= p.find("\"" + path + "\"") != std::string::npos;
     EXPECT_TRUE(names_path) << (problems.empty() ? "" : problems.front());
   }
 }
@@ -275,6 +278,35 @@ TEST_F(BundleTest, MissingBundleFolder) {
   const fs::path nowhere = dir_.parent_path() / "nope";
   ASSERT_EQ(ValidateBundle(nowhere).size(), 1u);
   EXPECT_THROW(ReadBundle(nowhere), Error);
+}
+
+TEST(KeepPhotoSubset, KeepsEvenlySpreadPhotosAndRenumbersTheirSamples) {
+  Bundle b = MakeBundle();
+  for (int k = 3; k <= 6; ++k) {
+    b.cameras.cameras.push_back(LookDownCamera(fmt::format("IMG_000{}.jpg", k), 0.1 * k));
+  }
+  // Every texel seen by all six photos; photo p's sample carries p in its red channel.
+  b.ibr_samples.offsets = {0};
+  b.ibr_samples.obs.clear();
+  for (size_t t = 0; t < b.atlas.Count(); ++t) {
+    for (uint32_t p = 0; p < 6; ++p) b.ibr_samples.obs.push_back({p, glm::vec3(float(p), 0, 0)});
+    b.ibr_samples.offsets.push_back(b.ibr_samples.obs.size());
+  }
+  KeepPhotoSubset(&b, 3);  // photos 0, 2 and 4
+  ASSERT_EQ(b.cameras.cameras.size(), 3u);
+  EXPECT_EQ(b.cameras.cameras[1].image_name, "IMG_0003.jpg");
+  EXPECT_EQ(b.cameras.cameras[2].image_name, "IMG_0005.jpg");
+  ASSERT_EQ(b.ibr_samples.obs.size(), 3 * b.atlas.Count());
+  for (size_t t = 0; t < b.atlas.Count(); ++t) {
+    ASSERT_EQ(b.ibr_samples.CountAt(t), 3u);
+    for (uint32_t k = 0; k < 3; ++k) {
+      EXPECT_EQ(b.ibr_samples.Begin(t)[k].photo, k);
+      EXPECT_EQ(b.ibr_samples.Begin(t)[k].radiance.x, float(2 * k));
+    }
+  }
+  KeepPhotoSubset(&b, 10);  // more than it has: unchanged
+  EXPECT_EQ(b.cameras.cameras.size(), 3u);
+  EXPECT_THROW(KeepPhotoSubset(&b, 0), Error);
 }
 
 }  // namespace
