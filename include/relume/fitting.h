@@ -37,6 +37,15 @@ struct FitOptions {
   int neighbourhood_radius = 4;
   float neighbourhood_f0_sigma = 0.05f;
   float neighbourhood_log_alpha_sigma = 0.5f;
+  // A texel whose own samples missed its specular peak (confidence below
+  // `region_min_confidence`) looks further, up to `region_radius` texels each side, and takes
+  // its prior from the well-sampled texels there whose diffuse albedo is within
+  // `region_albedo_tolerance` of its own: the same material, seen better. Off its peak a
+  // polished metal is as dark as black paint; its neighbours say which it is (0: off).
+  int region_radius = 48;
+  float region_min_confidence = 0.5f;
+  float region_albedo_tolerance = 0.05f;
+  int region_min_texels = 8;
   // Normal correction (two degrees of freedom in the tangent plane) fitted with the material,
   // its prior a Gaussian of this width on the tangent offset (0.15 ≈ 8.5°) about the mesh's.
   bool refine_normals = true;

@@ -1,5 +1,6 @@
 #include "relume/fitting.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -33,6 +34,12 @@ void FitOptions::Check() const {
     Fail("--neighbourhood-radius must be in [0, 32]");
   }
   if (!(neighbourhood_log_alpha_sigma > 0)) Fail("--neighbourhood-alpha-prior must be positive");
+  if (region_radius < 0 || region_radius > 64) Fail("--region-radius must be in [0, 64]");
+  if (!(region_min_confidence >= 0 && region_min_confidence <= 1)) {
+    Fail("--region-min-confidence must be in [0, 1]");
+  }
+  if (!(region_albedo_tolerance >= 0)) Fail("--region-albedo-tolerance must not be negative");
+  if (region_min_texels < 1) Fail("the region prior needs at least one texel");
   if (!(metal_f0 > 0 && metal_f0 <= 1)) Fail("--metal-f0 must be in (0, 1]");
   if (!(metal_max_diffuse >= 0 && metal_max_diffuse <= 1)) {
     Fail("--metal-max-diffuse must be in [0, 1]");
@@ -416,38 +423,72 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
 
 namespace {
 
-// Median F0 (per channel) and log alpha of the fitted texels within `radius`: the second
-// pass's prior.
-TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
-                              const FitOptions& options, const TexelPrior& base) {
-  const int res = atlas.resolution, r = options.neighbourhood_radius;
+// The texels `fn(k)` visits: those of the atlas within `radius` texels of texel t.
+template <typename Fn>
+void ForEachNeighbour(const TexelAtlas& atlas, size_t t, int radius, const Fn& fn) {
+  const int res = atlas.resolution;
   const uint32_t texel = atlas.texel_of_index[t];
   const int cx = int(texel % res), cy = int(texel / res);
-  std::vector<float> channel[4];
-  glm::vec3 normal_sum(0.0f);
-  for (int y = cy - r; y <= cy + r; ++y) {
-    for (int x = cx - r; x <= cx + r; ++x) {
+  for (int y = std::max(0, cy - radius); y <= std::min(res - 1, cy + radius); ++y) {
+    for (int x = std::max(0, cx - radius); x <= std::min(res - 1, cx + radius); ++x) {
       const int k = atlas.Lookup(x, y);
-      if (k < 0 || fits[k].confidence <= 0) continue;
-      for (int c = 0; c < 3; ++c) channel[c].push_back(fits[k].material.specular_f0[c]);
-      channel[3].push_back(std::log(fits[k].material.alpha));
-      normal_sum += fits[k].normal;
+      if (k >= 0) fn(size_t(k));
     }
   }
-  TexelPrior prior = base;
-  if (channel[3].size() < 3) return prior;
+}
+
+// Median F0 (per channel) and log alpha, and the mean normal, of the texels `use(k)` accepts
+// among those within `radius`: the second pass's prior. False when fewer than `min_texels`.
+template <typename Use>
+bool MedianPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t, int radius,
+                 size_t min_texels, const FitOptions& options, const Use& use, TexelPrior* prior) {
+  std::vector<float> channel[4];
+  glm::vec3 normal_sum(0.0f);
+  ForEachNeighbour(atlas, t, radius, [&](size_t k) {
+    if (!use(fits[k])) return;
+    for (int c = 0; c < 3; ++c) channel[c].push_back(fits[k].material.specular_f0[c]);
+    channel[3].push_back(std::log(fits[k].material.alpha));
+    normal_sum += fits[k].normal;
+  });
+  if (channel[3].size() < min_texels) return false;
   if (options.refine_normals && glm::length(normal_sum) > 1e-6f) {
-    prior.normal = glm::normalize(normal_sum);
-    prior.normal_sigma = options.neighbourhood_normal_sigma;
+    prior->normal = glm::normalize(normal_sum);
+    prior->normal_sigma = options.neighbourhood_normal_sigma;
   }
   auto median = [](std::vector<float>& v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
-  for (int c = 0; c < 3; ++c) prior.f0[c] = median(channel[c]);
-  prior.log_alpha = median(channel[3]);
-  prior.f0_sigma = options.neighbourhood_f0_sigma;
-  prior.log_alpha_sigma = options.neighbourhood_log_alpha_sigma;
+  for (int c = 0; c < 3; ++c) prior->f0[c] = median(channel[c]);
+  prior->log_alpha = median(channel[3]);
+  prior->f0_sigma = options.neighbourhood_f0_sigma;
+  prior->log_alpha_sigma = options.neighbourhood_log_alpha_sigma;
+  return true;
+}
+
+// The second pass's prior for texel t: the median of the well-sampled texels of its material
+// around it where its own samples missed the peak (FitOptions::region_radius), else of all
+// fitted texels within `neighbourhood_radius`.
+TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
+                              const FitOptions& options, const TexelPrior& base) {
+  TexelPrior prior = base;
+  const TexelFit& own = fits[t];
+  if (options.region_radius > 0 && own.confidence > 0 &&
+      own.confidence < options.region_min_confidence) {
+    const glm::vec3 albedo = own.material.diffuse_albedo;
+    const auto same_material_seen_better = [&](const TexelFit& fit) {
+      const glm::vec3 d = glm::abs(fit.material.diffuse_albedo - albedo);
+      return fit.confidence >= options.region_min_confidence &&
+             std::max({d.x, d.y, d.z}) <= options.region_albedo_tolerance;
+    };
+    if (MedianPrior(atlas, fits, t, options.region_radius, size_t(options.region_min_texels),
+                    options, same_material_seen_better, &prior)) {
+      return prior;
+    }
+  }
+  MedianPrior(
+      atlas, fits, t, options.neighbourhood_radius, 3, options,
+      [](const TexelFit& fit) { return fit.confidence > 0; }, &prior);
   return prior;
 }
 

@@ -57,6 +57,11 @@ int main(int argc, char** argv) {
         app.add_option("--neighbourhood-alpha-prior", options.neighbourhood_log_alpha_sigma,
                        "Second pass: width of the prior towards the neighbours' median log alpha")
             ->capture_default_str();
+        app.add_option("--region-radius", options.region_radius,
+                       "Second pass: how far a texel whose samples missed its specular peak looks "
+                       "for well-sampled texels of its diffuse albedo to take its prior from (0: "
+                       "only the neighbourhood)")
+            ->capture_default_str();
         app.add_option("--robust-scale", options.robust_scale,
                        "Residuals beyond this many noise widths are down-weighted (Cauchy loss)")
             ->capture_default_str();
@@ -95,6 +100,9 @@ int main(int argc, char** argv) {
             {"neighbourhood_normal_sigma", options.neighbourhood_normal_sigma},
             {"neighbourhood_radius", options.neighbourhood_radius},
             {"neighbourhood_log_alpha_sigma", options.neighbourhood_log_alpha_sigma},
+            {"region_radius", options.region_radius},
+            {"region_min_confidence", options.region_min_confidence},
+            {"region_albedo_tolerance", options.region_albedo_tolerance},
             {"robust_scale", options.robust_scale},
             {"view_weight_exponent", options.view_weight_exponent},
             {"interreflection_rays", interreflection_rays},

@@ -275,6 +275,12 @@ TEST(FitOptions, Check) {
   o = FitOptions();
   o.robust_scale = 0.0f;
   EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.region_radius = -1;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.region_min_confidence = 1.5f;
+  EXPECT_THROW(o.Check(), Error);
 }
 
 TEST(FitMaterials, FillsMapsAtAtlasTexels) {
@@ -325,6 +331,59 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
     EXPECT_NEAR(m.alpha, 0.3f, 0.03f) << t;
     EXPECT_NEAR(maps.normal.At(x, y, 2), 1.0f, 1e-5f);
   }
+}
+
+// A polished gold quad whose right half the photos saw only from 44 degrees off the normal and
+// beyond (the lobe's tail): those texels take their prior from the well-sampled gold around them.
+TEST(FitMaterials, TexelsThatMissedThePeakTakeTheirMaterialsPrior) {
+  Mesh mesh;
+  mesh.positions = {{-0.02f, -0.02f, 0}, {0.02f, -0.02f, 0}, {0.02f, 0.02f, 0}, {-0.02f, 0.02f, 0}};
+  mesh.faces = {{0, 1, 2}, {0, 2, 3}};
+  const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (const glm::uvec3& f : mesh.faces) {
+    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
+  }
+  mesh.ComputeNormals();
+  const int res = 24;
+  const TexelAtlas atlas = RasterizeAtlas(mesh, res);
+  Material gold;
+  gold.diffuse_albedo = glm::vec3(0.0f);
+  gold.specular_f0 = {0.95f, 0.8f, 0.4f};
+  gold.alpha = 0.08f;
+  const Synthetic base = MakeTexel(gold, 64);
+  SampleStack stack;
+  stack.offsets.push_back(0);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const bool tail_only = atlas.texel_of_index[t] % res >= res / 2;
+    for (size_t i = tail_only ? 40 : 0; i < base.photos.size(); ++i) {
+      stack.obs.push_back(
+          {uint32_t(i), ModelRadiance(atlas.positions[t], atlas.normals[t], base.photos[i], gold)});
+    }
+    stack.offsets.push_back(stack.obs.size());
+  }
+  const Image estimate(res, res, 3, 0.02f);
+  FitOptions options;
+  options.refine_normals = false;
+  FitSummary summary;
+  const MaterialMaps maps =
+      FitMaterials(atlas, stack, base.photos, kFlash, estimate, options, &summary);
+  int tail_texels = 0;
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const int x = int(atlas.texel_of_index[t] % res), y = int(atlas.texel_of_index[t] / res);
+    const Material m = maps.At(x, y);
+    if (x < res / 2) {
+      EXPECT_GT(maps.confidence.At(x, y, 0), 0.5f);
+      continue;
+    }
+    ++tail_texels;
+    EXPECT_LT(maps.confidence.At(x, y, 0), 0.5f) << x << "," << y;
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(m.specular_f0[c], gold.specular_f0[c], 0.1f * gold.specular_f0[c])
+          << x << "," << y << " F0[" << c << "]";
+    }
+    EXPECT_NEAR(m.alpha, gold.alpha, 0.2f * gold.alpha) << x << "," << y;
+  }
+  EXPECT_EQ(tail_texels, res * res / 2);
 }
 
 }  // namespace
