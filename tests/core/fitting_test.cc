@@ -283,16 +283,22 @@ TEST(FitOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
 }
 
-TEST(FitMaterials, FillsMapsAtAtlasTexels) {
-  // A flat 2x2-texel-ish quad whose every texel sees the same synthetic photos.
+// A square of side 2 * half in the z = 0 plane, facing +z, its UVs the whole atlas.
+Mesh QuadMesh(float half) {
   Mesh mesh;
-  mesh.positions = {{-0.01f, -0.01f, 0}, {0.01f, -0.01f, 0}, {0.01f, 0.01f, 0}, {-0.01f, 0.01f, 0}};
+  mesh.positions = {{-half, -half, 0}, {half, -half, 0}, {half, half, 0}, {-half, half, 0}};
   mesh.faces = {{0, 1, 2}, {0, 2, 3}};
   const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   for (const glm::uvec3& f : mesh.faces) {
     for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
   }
   mesh.ComputeNormals();
+  return mesh;
+}
+
+TEST(FitMaterials, FillsMapsAtAtlasTexels) {
+  // A flat 2x2-texel-ish quad whose every texel sees the same synthetic photos.
+  const Mesh mesh = QuadMesh(0.01f);
   const TexelAtlas atlas = RasterizeAtlas(mesh, 8);
   ASSERT_EQ(atlas.Count(), 64u);
   Material truth;
@@ -336,14 +342,7 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
 // A polished gold quad whose right half the photos saw only from 44 degrees off the normal and
 // beyond (the lobe's tail): those texels take their prior from the well-sampled gold around them.
 TEST(FitMaterials, TexelsThatMissedThePeakTakeTheirMaterialsPrior) {
-  Mesh mesh;
-  mesh.positions = {{-0.02f, -0.02f, 0}, {0.02f, -0.02f, 0}, {0.02f, 0.02f, 0}, {-0.02f, 0.02f, 0}};
-  mesh.faces = {{0, 1, 2}, {0, 2, 3}};
-  const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  for (const glm::uvec3& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
-  }
-  mesh.ComputeNormals();
+  const Mesh mesh = QuadMesh(0.02f);
   const int res = 24;
   const TexelAtlas atlas = RasterizeAtlas(mesh, res);
   Material gold;
