@@ -33,7 +33,7 @@ struct FitOptions {
   // Samples are weighted by (n.v)^exponent: grazing views blur texels and misregister.
   float view_weight_exponent = 3.0f;
   // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
-  // a lobe glimpsed by one photo cannot turn into a sparkle (0 disables the pass).
+  // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior).
   int neighbourhood_radius = 4;
   float neighbourhood_f0_sigma = 0.05f;
   float neighbourhood_log_alpha_sigma = 0.5f;
@@ -41,11 +41,14 @@ struct FitOptions {
   // `region_min_confidence`) looks further, up to `region_radius` texels each side, and takes
   // its prior from the well-sampled texels there whose diffuse albedo is within
   // `region_albedo_tolerance` of its own: the same material, seen better. Off its peak a
-  // polished metal is as dark as black paint; its neighbours say which it is (0: off).
+  // polished metal is as dark as black paint; its neighbours say which it may be (0: off).
   int region_radius = 48;
   float region_min_confidence = 0.5f;
   float region_albedo_tolerance = 0.05f;
   int region_min_texels = 8;
+  // The region's fit is kept when its relative RMS error exceeds the neighbourhood's by at most
+  // this share.
+  float region_max_extra_error = 0.1f;
   // Normal correction (two degrees of freedom in the tangent plane) fitted with the material,
   // its prior a Gaussian of this width on the tangent offset (0.15 ≈ 8.5°) about the mesh's.
   bool refine_normals = true;

@@ -40,6 +40,7 @@ void FitOptions::Check() const {
   }
   if (!(region_albedo_tolerance >= 0)) Fail("--region-albedo-tolerance must not be negative");
   if (region_min_texels < 1) Fail("the region prior needs at least one texel");
+  if (!(region_max_extra_error >= 0)) Fail("the region prior's error margin must not be negative");
   if (!(metal_f0 > 0 && metal_f0 <= 1)) Fail("--metal-f0 must be in (0, 1]");
   if (!(metal_max_diffuse >= 0 && metal_max_diffuse <= 1)) {
     Fail("--metal-max-diffuse must be in [0, 1]");
@@ -466,30 +467,35 @@ bool MedianPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, siz
   return true;
 }
 
-// The second pass's prior for texel t: the median of the well-sampled texels of its material
-// around it where its own samples missed the peak (FitOptions::region_radius), else of all
-// fitted texels within `neighbourhood_radius`.
+// The neighbourhood prior of texel t: the median of all fitted texels within
+// `neighbourhood_radius`, the base prior where there are fewer than 3.
 TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
                               const FitOptions& options, const TexelPrior& base) {
   TexelPrior prior = base;
-  const TexelFit& own = fits[t];
-  if (options.region_radius > 0 && own.confidence > 0 &&
-      own.confidence < options.region_min_confidence) {
-    const glm::vec3 albedo = own.material.diffuse_albedo;
-    const auto same_material_seen_better = [&](const TexelFit& fit) {
-      const glm::vec3 d = glm::abs(fit.material.diffuse_albedo - albedo);
-      return fit.confidence >= options.region_min_confidence &&
-             std::max({d.x, d.y, d.z}) <= options.region_albedo_tolerance;
-    };
-    if (MedianPrior(atlas, fits, t, options.region_radius, size_t(options.region_min_texels),
-                    options, same_material_seen_better, &prior)) {
-      return prior;
-    }
-  }
   MedianPrior(
       atlas, fits, t, options.neighbourhood_radius, 3, options,
       [](const TexelFit& fit) { return fit.confidence > 0; }, &prior);
   return prior;
+}
+
+// The region prior of a texel whose own samples missed its peak: the median of the
+// well-sampled texels of its diffuse albedo within `region_radius`. False where it has none.
+bool RegionPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
+                 const FitOptions& options, const TexelPrior& base, TexelPrior* prior) {
+  const TexelFit& own = fits[t];
+  if (options.region_radius <= 0 || own.confidence <= 0 ||
+      own.confidence >= options.region_min_confidence) {
+    return false;
+  }
+  const glm::vec3 albedo = own.material.diffuse_albedo;
+  const auto same_material_seen_better = [&](const TexelFit& fit) {
+    const glm::vec3 d = glm::abs(fit.material.diffuse_albedo - albedo);
+    return fit.confidence >= options.region_min_confidence &&
+           std::max({d.x, d.y, d.z}) <= options.region_albedo_tolerance;
+  };
+  *prior = base;
+  return MedianPrior(atlas, fits, t, options.region_radius, size_t(options.region_min_texels),
+                     options, same_material_seen_better, prior);
 }
 
 }  // namespace
@@ -505,29 +511,43 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
     const uint32_t texel = atlas.texel_of_index[t];
     return DielectricPrior(diffuse_estimate.Rgb(int(texel % res), int(texel / res)), options);
   };
-  auto fit_pass = [&](const char* label, const std::function<TexelPrior(size_t)>& prior_of,
-                      std::vector<TexelFit>* fits) {
+  // One pass over every texel, `fit_of(t)` giving its fit.
+  std::vector<TexelFit> fits(atlas.Count());
+  auto fit_pass = [&](const char* label, const std::function<TexelFit(size_t)>& fit_of) {
     Progress progress(label, atlas.Count());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 256),
                       [&](const tbb::blocked_range<size_t>& range) {
-                        for (size_t t = range.begin(); t != range.end(); ++t) {
-                          (*fits)[t] = FitTexel(
-                              atlas.positions[t], atlas.normals[t], samples.Begin(t),
-                              samples.CountAt(t), photos, flash_intensity, prior_of(t), options,
-                              indirect ? indirect->data() + samples.offsets[t] : nullptr);
-                        }
+                        for (size_t t = range.begin(); t != range.end(); ++t) fits[t] = fit_of(t);
                         progress.Advance(range.size());
                       });
     progress.Done();
   };
-  std::vector<TexelFit> fits(atlas.Count());
-  fit_pass("texels fitted (pass 1: per texel)", base_prior, &fits);
-  if (options.neighbourhood_radius > 0) {
+  auto fit_with = [&](size_t t, const TexelPrior& prior) {
+    return FitTexel(atlas.positions[t], atlas.normals[t], samples.Begin(t), samples.CountAt(t),
+                    photos, flash_intensity, prior, options,
+                    indirect ? indirect->data() + samples.offsets[t] : nullptr);
+  };
+  fit_pass("texels fitted (pass 1: per texel)",
+           [&](size_t t) { return fit_with(t, base_prior(t)); });
+  if (options.neighbourhood_radius > 0 || options.region_radius > 0) {
     const std::vector<TexelFit> first = fits;
-    fit_pass(
-        "texels fitted (pass 2: neighbourhood prior)",
-        [&](size_t t) { return NeighbourhoodPrior(atlas, first, t, options, base_prior(t)); },
-        &fits);
+    fit_pass("texels fitted (pass 2: neighbourhood prior)", [&](size_t t) {
+      const TexelPrior base = base_prior(t);
+      TexelFit fit = fit_with(t, options.neighbourhood_radius > 0
+                                     ? NeighbourhoodPrior(atlas, first, t, options, base)
+                                     : base);
+      // The tail alone cannot tell a polished metal from black paint: the region's material
+      // wins when it explains the samples about as well (a dark dielectric's flat tail it
+      // explains worse).
+      TexelPrior region;
+      if (RegionPrior(atlas, first, t, options, base, &region)) {
+        TexelFit alternative = fit_with(t, region);
+        if (alternative.rms_error <= fit.rms_error * (1.0f + options.region_max_extra_error)) {
+          fit = alternative;
+        }
+      }
+      return fit;
+    });
   }
 
   MaterialMaps maps;

@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--neighbourhood-radius", options.neighbourhood_radius,
                        "Second pass: texels each side whose median F0 and alpha become the prior "
-                       "(0: no second pass)")
+                       "(0: none)")
             ->capture_default_str();
         app.add_option("--neighbourhood-alpha-prior", options.neighbourhood_log_alpha_sigma,
                        "Second pass: width of the prior towards the neighbours' median log alpha")
@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
             {"region_radius", options.region_radius},
             {"region_min_confidence", options.region_min_confidence},
             {"region_albedo_tolerance", options.region_albedo_tolerance},
+            {"region_max_extra_error", options.region_max_extra_error},
             {"robust_scale", options.robust_scale},
             {"view_weight_exponent", options.view_weight_exponent},
             {"interreflection_rays", interreflection_rays},
