@@ -424,6 +424,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
 
 namespace {
 
+float MaxAbs(const glm::vec3& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
+
 // The texels `fn(k)` visits: those of the atlas within `radius` texels of texel t.
 template <typename Fn>
 void ForEachNeighbour(const TexelAtlas& atlas, size_t t, int radius, const Fn& fn) {
@@ -489,9 +491,8 @@ bool RegionPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, siz
   }
   const glm::vec3 albedo = own.material.diffuse_albedo;
   const auto same_material_seen_better = [&](const TexelFit& fit) {
-    const glm::vec3 d = glm::abs(fit.material.diffuse_albedo - albedo);
     return fit.confidence >= options.region_min_confidence &&
-           std::max({d.x, d.y, d.z}) <= options.region_albedo_tolerance;
+           MaxAbs(fit.material.diffuse_albedo - albedo) <= options.region_albedo_tolerance;
   };
   *prior = base;
   return MedianPrior(atlas, fits, t, options.region_radius, size_t(options.region_min_texels),
@@ -533,14 +534,17 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
     const std::vector<TexelFit> first = fits;
     fit_pass("texels fitted (pass 2: neighbourhood prior)", [&](size_t t) {
       const TexelPrior base = base_prior(t);
-      TexelFit fit = fit_with(t, options.neighbourhood_radius > 0
-                                     ? NeighbourhoodPrior(atlas, first, t, options, base)
-                                     : base);
+      const TexelPrior local = options.neighbourhood_radius > 0
+                                   ? NeighbourhoodPrior(atlas, first, t, options, base)
+                                   : base;
+      TexelFit fit = fit_with(t, local);
       // The tail alone cannot tell a polished metal from black paint: the region's material
       // wins when it explains the samples about as well (a dark dielectric's flat tail it
-      // explains worse).
+      // explains worse). A region prior within a prior width of the local one would fit alike.
       TexelPrior region;
-      if (RegionPrior(atlas, first, t, options, base, &region)) {
+      if (RegionPrior(atlas, first, t, options, base, &region) &&
+          (MaxAbs(region.f0 - local.f0) > options.neighbourhood_f0_sigma ||
+           std::abs(region.log_alpha - local.log_alpha) > options.neighbourhood_log_alpha_sigma)) {
         TexelFit alternative = fit_with(t, region);
         if (alternative.rms_error <= fit.rms_error * (1.0f + options.region_max_extra_error)) {
           fit = alternative;
