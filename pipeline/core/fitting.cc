@@ -426,15 +426,17 @@ namespace {
 
 float MaxAbs(const glm::vec3& v) { return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)}); }
 
-// The texels `fn(k)` visits: those of the atlas within `radius` texels of texel t.
+// The texels `fn(k)` visits: those of the atlas within `radius` texels of texel t, every
+// (radius / 16)-th in each direction, so that a wide window costs what a 33 x 33 one does.
 template <typename Fn>
 void ForEachNeighbour(const TexelAtlas& atlas, size_t t, int radius, const Fn& fn) {
-  const int res = atlas.resolution;
+  const int res = atlas.resolution, stride = std::max(1, radius / 16);
   const uint32_t texel = atlas.texel_of_index[t];
   const int cx = int(texel % res), cy = int(texel / res);
-  for (int y = std::max(0, cy - radius); y <= std::min(res - 1, cy + radius); ++y) {
-    for (int x = std::max(0, cx - radius); x <= std::min(res - 1, cx + radius); ++x) {
-      const int k = atlas.Lookup(x, y);
+  for (int y = cy - radius; y <= cy + radius; y += stride) {
+    if (y < 0 || y >= res) continue;
+    for (int x = cx - radius; x <= cx + radius; x += stride) {
+      const int k = x < 0 || x >= res ? -1 : atlas.Lookup(x, y);
       if (k >= 0) fn(size_t(k));
     }
   }
