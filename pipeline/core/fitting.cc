@@ -497,8 +497,18 @@ bool RegionPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, siz
            MaxAbs(fit.material.diffuse_albedo - albedo) <= options.region_albedo_tolerance;
   };
   *prior = base;
-  return MedianPrior(atlas, fits, t, options.region_radius, size_t(options.region_min_texels),
-                     options, same_material_seen_better, prior);
+  if (!MedianPrior(atlas, fits, t, options.region_radius, size_t(options.region_min_texels),
+                   options, same_material_seen_better, prior)) {
+    return false;
+  }
+  // A metal region: the texel as that metal, its hue free within the metal prior's width
+  // (copper beside gold), its diffuse term none.
+  if (MaxAbs(prior->f0) >= 0.5f) {
+    prior->diffuse = glm::vec3(0.0f);
+    prior->diffuse_sigma = options.metal_diffuse_sigma;
+    prior->f0_sigma = options.metal_f0_sigma;
+  }
+  return true;
 }
 
 }  // namespace
