@@ -3,6 +3,8 @@
 // from the samples farthest from the specular peak.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -42,6 +44,13 @@ struct SampleGeometry {
 };
 SampleGeometry ObservationGeometry(const glm::vec3& x, const glm::vec3& n,
                                    const PhotoGeometry& photo);
+// The halfway vector alone, as ObservationGeometry computes it: the image-based renderer needs
+// it for every photo sample of every pixel.
+inline glm::vec3 HalfwayVector(const glm::vec3& x, const PhotoGeometry& photo) {
+  const glm::vec3 to_flash = photo.flash - x;
+  const glm::vec3 l = to_flash / std::sqrt(std::max(glm::dot(to_flash, to_flash), 1e-12f));
+  return glm::normalize(l + glm::normalize(photo.center - x));
+}
 
 // The cameras in `cameras` that have a photo in the shoot, in the shoot's order, with the
 // intrinsics rescaled to the photos' actual size. Photos without a camera are reported.

@@ -159,11 +159,10 @@ struct Renderer::Impl {
     for (int k = 0; k < fp.count; ++k) {
       const int t = fp.index[k];
       const glm::vec3& tx = bundle.atlas.positions[t];
-      const glm::vec3& tn = bundle.atlas.normals[t];
       const Observation* obs = bundle.ibr_samples.Begin(t);
       const size_t count = bundle.ibr_samples.CountAt(t);
       for (size_t i = 0; i < count; ++i) {
-        fn(fp.weight[k], ObservationGeometry(tx, tn, photos[obs[i].photo]).h, obs[i].radiance, t);
+        fn(fp.weight[k], HalfwayVector(tx, photos[obs[i].photo]), obs[i].radiance, t);
       }
     }
   }
