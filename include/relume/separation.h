@@ -81,8 +81,8 @@ glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observat
 // METHOD §1 and §3: each sample's specular residual S_i = I_i - (rho_d/pi) (E (n.l_i)/r_i^2
 // + E_ind,i) turned into the microfacet sample M_i = 4 S_i r_i^2 (n.v_i) / E, with rho_d the
 // fitted albedo (`diffuse` at atlas resolution). `indirect`, when given, holds E_ind per
-// observation (FlashInterreflection, as the fit had it): the flash light a concavity gets off
-// its own walls is diffuse, not specular, and the renderer's bounces add it again under any
+// observation (FlashInterreflection, with the fit's ray count): the flash light a concavity gets
+// off its own walls is diffuse, not specular, and the renderer's bounces add it again under any
 // light. The IBR renderer blends these.
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,

@@ -14,12 +14,26 @@ bool Intrinsics::HasDistortion() const {
   return k1 != 0 || k2 != 0 || k3 != 0 || p1 != 0 || p2 != 0;
 }
 
-glm::dvec2 Intrinsics::Distort(glm::dvec2 u) const {
-  const double r2 = u.x * u.x + u.y * u.y;
-  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return {u.x * radial + 2 * p1 * u.x * u.y + p2 * (r2 + 2 * u.x * u.x),
-          u.y * radial + p1 * (r2 + 2 * u.y * u.y) + 2 * p2 * u.x * u.y};
+namespace {
+
+// Brown–Conrady distortion of normalised coordinates u (OpenCV's model); with `jacobian`, also
+// its derivatives: (dx/dx, dx/dy = dy/dx, dy/dy).
+glm::dvec2 BrownDistort(const Intrinsics& k, glm::dvec2 u, glm::dvec3* jacobian) {
+  const double x = u.x, y = u.y, r2 = x * x + y * y;
+  const double radial = 1 + r2 * (k.k1 + r2 * (k.k2 + r2 * k.k3));
+  if (jacobian) {
+    const double radial_dr2 = k.k1 + r2 * (2 * k.k2 + r2 * 3 * k.k3);
+    *jacobian = {radial + 2 * x * x * radial_dr2 + 2 * k.p1 * y + 6 * k.p2 * x,
+                 2 * x * y * radial_dr2 + 2 * k.p1 * x + 2 * k.p2 * y,
+                 radial + 2 * y * y * radial_dr2 + 6 * k.p1 * y + 2 * k.p2 * x};
+  }
+  return {x * radial + 2 * k.p1 * x * y + k.p2 * (r2 + 2 * x * x),
+          y * radial + k.p1 * (r2 + 2 * y * y) + 2 * k.p2 * x * y};
 }
+
+}  // namespace
+
+glm::dvec2 Intrinsics::Distort(glm::dvec2 u) const { return BrownDistort(*this, u, nullptr); }
 
 glm::dvec2 Intrinsics::Undistort(glm::dvec2 d) const {
   if (!HasDistortion()) return d;
@@ -28,19 +42,12 @@ glm::dvec2 Intrinsics::Undistort(glm::dvec2 d) const {
   // from a photo's pose comes through here.
   glm::dvec2 u = d;
   for (int iter = 0; iter < 20; ++iter) {
-    const double x = u.x, y = u.y, r2 = x * x + y * y;
-    const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double radial_dr2 = k1 + r2 * (2 * k2 + r2 * 3 * k3);
-    const glm::dvec2 f = glm::dvec2(x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-                                    y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y) -
-                         d;
+    glm::dvec3 j;  // dx/dx, dx/dy = dy/dx, dy/dy
+    const glm::dvec2 f = BrownDistort(*this, u, &j) - d;
     if (std::abs(f.x) + std::abs(f.y) < 1e-12) break;
-    const double dxdx = radial + 2 * x * x * radial_dr2 + 2 * p1 * y + 6 * p2 * x;
-    const double dxdy = 2 * x * y * radial_dr2 + 2 * p1 * x + 2 * p2 * y;  // = d(y_d)/dx
-    const double dydy = radial + 2 * y * y * radial_dr2 + 6 * p1 * y + 2 * p2 * x;
-    const double det = dxdx * dydy - dxdy * dxdy;
+    const double det = j.x * j.z - j.y * j.y;
     if (std::abs(det) < 1e-15) break;
-    u -= glm::dvec2((dydy * f.x - dxdy * f.y) / det, (dxdx * f.y - dxdy * f.x) / det);
+    u -= glm::dvec2((j.z * f.x - j.y * f.y) / det, (j.x * f.y - j.y * f.x) / det);
   }
   return u;
 }

@@ -46,20 +46,6 @@ int main(int argc, char** argv) {
         spdlog::info("[2/3] microfacet samples for image-based relighting");
         const std::vector<relume::PhotoGeometry> photos =
             relume::PhotoGeometries(bundle.cameras, bundle.flash);
-        // The residuals leave out what the fit explained as diffuse: the flash light off the
-        // object's own walls too, with the fit's ray count and its albedo.
-        const relume::Json fit_record = relume::ReadJsonFile(ws / "fit" / "record.json");
-        const int interreflection_rays =
-            fit_record.value("parameters", relume::Json::object()).value("interreflection_rays", 0);
-        std::vector<glm::vec3> indirect;
-        if (interreflection_rays > 0) {
-          indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
-                                                  bundle.flash.intensity,
-                                                  bundle.maps.diffuse_albedo, interreflection_rays);
-        }
-        bundle.ibr_samples = relume::MicrofacetSamples(
-            bundle.atlas, samples, photos, bundle.flash.intensity, bundle.maps.diffuse_albedo,
-            indirect.empty() ? nullptr : &indirect);
         bundle.provenance = {{"stages", relume::Json::object()}};
         for (const char* stage : {"sfm", "mesh", "separate", "fit"}) {
           const relume::fs::path record = ws / stage / "record.json";
@@ -70,6 +56,23 @@ int main(int argc, char** argv) {
                 {"summary", json.value("summary", relume::Json())}};
           }
         }
+        // The residuals leave out what the fit explained as diffuse: the flash light off the
+        // object's own walls too, with the fit's ray count (from its record) and its albedo.
+        const relume::Json& stages = bundle.provenance.at("stages");
+        const auto fit = stages.find("fit");
+        const relume::Json parameters =
+            fit != stages.end() ? fit->value("parameters", relume::Json()) : relume::Json();
+        const int interreflection_rays =
+            parameters.is_object() ? parameters.value("interreflection_rays", 0) : 0;
+        std::vector<glm::vec3> indirect;
+        if (interreflection_rays > 0) {
+          indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
+                                                  bundle.flash.intensity,
+                                                  bundle.maps.diffuse_albedo, interreflection_rays);
+        }
+        bundle.ibr_samples = relume::MicrofacetSamples(
+            bundle.atlas, samples, photos, bundle.flash.intensity, bundle.maps.diffuse_albedo,
+            indirect.empty() ? nullptr : &indirect);
         spdlog::info("[3/3] writing the bundle");
         relume::WriteBundle(run.Output(), bundle);
         run.Commit({{"texels", bundle.atlas.Count()}, {"photos", bundle.cameras.cameras.size()}});
