@@ -47,6 +47,10 @@ struct Camera {
 struct CameraSet {
   std::vector<Camera> cameras;
   const Camera* Find(const std::string& image_name) const;
+  // The camera of photo `image_name`, also where a name lacks the extension or the folder
+  // (Metashape's labels, some exports): "lens2/b.jpg" matches "lens2/b" and "b"; none when
+  // that is ambiguous.
+  const Camera* FindPhoto(const std::string& image_name) const;
 };
 
 // Reads relume's cameras.json, the datasets' truth/cameras.json and truth/eval/cameras.json

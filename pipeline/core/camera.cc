@@ -106,6 +106,25 @@ const Camera* CameraSet::Find(const std::string& image_name) const {
   return nullptr;
 }
 
+const Camera* CameraSet::FindPhoto(const std::string& image_name) const {
+  if (const Camera* exact = Find(image_name)) return exact;
+  // Equal without extensions; a name without a folder ("b", a Metashape label) matches by its
+  // file name ("lens2/b.jpg").
+  const std::filesystem::path wanted(image_name);
+  const auto same_photo = [&](const std::filesystem::path& name) {
+    if (!name.has_parent_path() || !wanted.has_parent_path()) return name.stem() == wanted.stem();
+    return std::filesystem::path(name).replace_extension() ==
+           std::filesystem::path(wanted).replace_extension();
+  };
+  const Camera* found = nullptr;
+  for (const Camera& camera : cameras) {
+    if (!same_photo(camera.image_name)) continue;
+    if (found != nullptr) return nullptr;  // "a.jpg" and "a.png", or two folders: ambiguous
+    found = &camera;
+  }
+  return found;
+}
+
 namespace {
 
 void CheckRotation(const glm::dmat3& R, const std::string& where) {

@@ -55,11 +55,7 @@ CameraSet MatchCamerasToShoot(const Shoot& shoot, const CameraSet& cameras) {
   CameraSet matched;
   std::vector<std::string> missing;
   for (const std::string& name : shoot.image_names) {
-    const Camera* camera = cameras.Find(name);
-    if (!camera) {  // Metashape labels and some exports drop the extension
-      const std::string stem = std::filesystem::path(name).stem().string();
-      camera = cameras.Find(stem);
-    }
+    const Camera* camera = cameras.FindPhoto(name);
     if (!camera) {
       missing.push_back(name);
       continue;

@@ -76,7 +76,7 @@ CameraAlignment AlignCameras(const CameraSet& estimate, const CameraSet& referen
   CameraAlignment result;
   std::vector<const Camera*> est, ref;
   for (const Camera& r : reference.cameras) {
-    const Camera* e = estimate.Find(r.image_name);
+    const Camera* e = estimate.FindPhoto(r.image_name);
     if (e == nullptr) {
       result.missing.push_back(r.image_name);
       continue;

@@ -77,6 +77,31 @@ TEST(Similarity, CamerasMovedBySimilarityAlignBackExactly) {
   EXPECT_LT(a2.median_rotation_deg, 1e-4);
   EXPECT_NEAR(a2.max_rotation_deg, 1.0, 1e-3);
   EXPECT_LT(a2.median_center_m, 1e-6);  // cameras.json keeps ~7 digits
+
+  // A reference that names the photos without extension (Metashape's labels) aligns the same.
+  CameraSet labels = truth;
+  for (Camera& c : labels.cameras)
+    c.image_name = std::filesystem::path(c.image_name).stem().string();
+  const CameraAlignment a3 = AlignCameras(moved, labels);
+  EXPECT_EQ(a3.photos.size(), a2.photos.size());
+  EXPECT_NEAR(a3.max_rotation_deg, a2.max_rotation_deg, 1e-9);
+}
+
+TEST(CameraSet, FindPhotoMatchesNamesWithoutExtensionOrFolder) {
+  CameraSet set;
+  for (const char* name : {"a.jpg", "lens2/b.jpg", "c", "d.jpg", "d.png"}) {
+    set.cameras.emplace_back();
+    set.cameras.back().image_name = name;
+  }
+  ASSERT_NE(set.FindPhoto("a"), nullptr);
+  EXPECT_EQ(set.FindPhoto("a")->image_name, "a.jpg");
+  EXPECT_EQ(set.FindPhoto("A"), nullptr);
+  EXPECT_EQ(set.FindPhoto("lens2/b")->image_name, "lens2/b.jpg");
+  EXPECT_EQ(set.FindPhoto("b")->image_name, "lens2/b.jpg");  // a label without its folder
+  EXPECT_EQ(set.FindPhoto("lens1/b.jpg"), nullptr);
+  EXPECT_EQ(set.FindPhoto("c.tif")->image_name, "c");
+  EXPECT_EQ(set.FindPhoto("d.jpg")->image_name, "d.jpg");  // exact wins
+  EXPECT_EQ(set.FindPhoto("d"), nullptr);                  // two photos: ambiguous
 }
 
 // A COLMAP-like model of the sample shoot: truth cameras, and as sparse points the mesh
