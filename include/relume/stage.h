@@ -72,7 +72,7 @@ class Progress {
   std::chrono::steady_clock::time_point last_time_;
 };
 
-// Peak resident memory of this process, in MiB.
+// Peak resident memory of this process or of the largest program it ran, in MiB.
 double PeakMemoryMiB();
 
 }  // namespace relume

@@ -239,9 +239,12 @@ void Progress::Advance(size_t n) {
 void Progress::Done() { spdlog::info("[{}/{}] {}", total_, total_, label_); }
 
 double PeakMemoryMiB() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return double(usage.ru_maxrss) / 1024.0;
+  // A stage's heaviest work may be a program it runs (COLMAP's matcher and mapper, Poisson):
+  // the larger of this process's peak and its largest waited-for child's.
+  rusage self{}, children{};
+  getrusage(RUSAGE_SELF, &self);
+  getrusage(RUSAGE_CHILDREN, &children);
+  return double(std::max(self.ru_maxrss, children.ru_maxrss)) / 1024.0;
 }
 
 }  // namespace relume

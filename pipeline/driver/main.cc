@@ -55,17 +55,30 @@ int RunPipeline(relume::RunOptions options) {
   }
   const relume::fs::path bin = relume::ExecutableDir();
   const size_t total = last - first + 1;
+  std::vector<relume::ProgramUsage> usage(total);
   for (size_t i = first; i <= last; ++i) {
     spdlog::info("[{}/{}] stage {}", i - first + 1, total, names[i]);
-    const int status =
-        relume::RunProgram(bin / ("relume_" + names[i]), relume::StageArguments(names[i], options));
+    const int status = relume::RunProgram(
+        bin / ("relume_" + names[i]), relume::StageArguments(names[i], options), &usage[i - first]);
     if (status != 0) {
       spdlog::error("stage {} failed (exit {}); earlier stages' results in {} are intact", names[i],
                     status, options.workspace.string());
       return status;
     }
   }
-  spdlog::info("done: bundle in {}", (options.workspace / "bundle").string());
+  // The benchmark of a run: each stage's wall time and peak memory (its own or that of a
+  // program it ran, such as COLMAP); a stage that was up to date shows its check's time.
+  double seconds = 0, peak = 0;
+  for (size_t i = first; i <= last; ++i) {
+    const relume::ProgramUsage& u = usage[i - first];
+    spdlog::info("  {:<9} {:>9.1f} s {:>8.0f} MiB", names[i], u.seconds, u.peak_memory_mib);
+    seconds += u.seconds;
+    peak = std::max(peak, u.peak_memory_mib);
+  }
+  spdlog::info("  {:<9} {:>9.1f} s {:>8.0f} MiB peak", "total", seconds, peak);
+  spdlog::info("done: {}", last >= index("bake")
+                               ? "bundle in " + (options.workspace / "bundle").string()
+                               : "results in " + options.workspace.string());
   return 0;
 }
 

@@ -1,11 +1,13 @@
 #include "stage_graph.h"
 
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 
@@ -45,7 +47,9 @@ std::vector<std::string> StageArguments(const std::string& stage, const RunOptio
   return args;
 }
 
-int RunProgram(const std::filesystem::path& program, const std::vector<std::string>& args) {
+int RunProgram(const std::filesystem::path& program, const std::vector<std::string>& args,
+               ProgramUsage* usage) {
+  const auto start = std::chrono::steady_clock::now();
   std::vector<char*> argv;
   std::string program_string = program.string();
   argv.push_back(program_string.data());
@@ -66,8 +70,15 @@ int RunProgram(const std::filesystem::path& program, const std::vector<std::stri
     ::_exit(127);
   }
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
+  rusage resources{};
+  while (wait4(pid, &status, 0, &resources) < 0) {
     if (errno != EINTR) Fail("{}: wait failed: {}", program_string, std::strerror(errno));
+  }
+  if (usage != nullptr) {
+    usage->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // wait4's ru_maxrss is the larger of the child's peak and its own largest child's.
+    usage->peak_memory_mib = double(resources.ru_maxrss) / 1024.0;
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 127 && !std::filesystem::exists(program)) {
     Fail("{}: cannot start: no such program", program_string);

@@ -17,7 +17,7 @@ struct RunOptions {
   // These override the shoot's configuration (shoot_config.h); unset (0 / empty) leaves it.
   int resolution = 0;
   int holdout_every = -1;  // separate's --holdout-every; -1 leaves the configuration's
-  std::string lights;  // relight's light file; default: SHOOT/lights.json when present
+  std::string lights;      // relight's light file; default: SHOOT/lights.json when present
   std::string method;
   std::string config;  // --config FILE
   int threads = 0;     // every stage's --threads (0: all cores)
@@ -31,8 +31,15 @@ const std::vector<std::string>& StageNames();
 // resolved configuration WS/config.toml (which holds every other setting) and --force.
 std::vector<std::string> StageArguments(const std::string& stage, const RunOptions& options);
 
-// Runs `program` with `args` as a child process (no shell) and returns its exit status.
-int RunProgram(const std::filesystem::path& program, const std::vector<std::string>& args);
+struct ProgramUsage {
+  double seconds = 0;          // wall clock
+  double peak_memory_mib = 0;  // the program's peak resident memory, or its largest child's
+};
+
+// Runs `program` with `args` as a child process (no shell) and returns its exit status;
+// `usage`, when given, receives its wall time and peak memory.
+int RunProgram(const std::filesystem::path& program, const std::vector<std::string>& args,
+               ProgramUsage* usage = nullptr);
 
 // The folder holding relume's stage executables (the driver's own folder).
 std::filesystem::path ExecutableDir();

@@ -166,6 +166,11 @@ TEST_F(PipelineTest, OnlyFitRerunsOnlyFit) {
   EXPECT_EQ(Rerun(before, RecordTimes(ws)), std::vector<std::string>{"fit"}) << r.output;
   EXPECT_EQ(r.output.find("==== relume separate"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("==== relume bake"), std::string::npos) << r.output;
+  // The run ends with its benchmark: the stages it ran, each with its time and peak memory.
+  EXPECT_NE(r.output.find("  fit "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("  separate "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" MiB peak"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("done: results in"), std::string::npos) << r.output;
 }
 
 TEST_F(PipelineTest, ParameterChangeRerunsSeparateAndAfter) {
