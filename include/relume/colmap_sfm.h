@@ -17,7 +17,11 @@ struct ColmapSfmOptions {
   // run are deleted first, so stale results never mix with new ones.
   std::filesystem::path work_dir;
   std::string colmap = "colmap";  // a name searched in PATH, or a path
-  std::string camera_model = "OPENCV";
+  // RADIAL (f, cx, cy, k1, k2) rather than OPENCV: where the object fills only the middle of
+  // the frame, OPENCV's tangential terms are unconstrained in the mapper's first bundle
+  // adjustments and the reconstruction collapses (torus_metal: 10 of 80 photos, k2 = 1.8);
+  // RADIAL registers 78 at 0.05 deg. Photo lenses' tangential distortion is ~1e-4.
+  std::string camera_model = "RADIAL";
   // Which photos share one set of intrinsics: "lens" (same body, lens, focal length and size
   // in EXIF: the usual shoot), "folder" (one camera per sub-folder) or "photo" (each its own,
   // from its EXIF focal length).
@@ -37,6 +41,16 @@ struct ColmapSfmOptions {
   int max_image_size = 0;    // pixels; 0 keeps COLMAP's default (3200)
   int max_num_features = 0;  // per photo; 0 keeps COLMAP's default (8192)
   int num_threads = -1;      // -1: all cores
+  // false: map with each lens held at its EXIF focal length and no distortion, then refine
+  // both in a bundle adjustment and register the photos left out (see RunColmapSfm); true:
+  // COLMAP's own way, refining them from the first two views on.
+  bool refine_intrinsics_while_mapping = false;
+  // The principal point in the last bundle adjustment: "auto" refines it where the model's
+  // points cover at least `principal_point_min_coverage` of the frame (FrameCoverage) — a
+  // real scene, textured to the edges — and keeps it at the centre where they cover only its
+  // middle (an object before a plain background), which cannot tell it from a rotation.
+  std::string refine_principal_point = "auto";  // auto | always | never
+  double principal_point_min_coverage = 1.0 / 3.0;
   // Smallest sub-model the mapper keeps; 0 keeps COLMAP's default (10, or 80 % of the photos).
   int min_model_size = 0;
 
@@ -56,6 +70,10 @@ struct ColmapSfmResult {
 // capture order.
 std::vector<std::pair<std::string, std::string>> KeyframePairs(
     const std::vector<std::string>& photos, int overlap, int keyframe_every);
+
+// Median over the model's photos of the share of an 8 x 8 grid over the frame whose cells
+// hold at least 3 of the sparse points the photo observes.
+double FrameCoverage(const ColmapModel& model);
 
 // Throws relume::Error naming the failed command, its exit status and the log's last lines.
 ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& options);

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -25,6 +26,7 @@
 #include <set>
 #include <string>
 #include <system_error>
+#include <unordered_map>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -285,9 +287,11 @@ void AddOptions(const std::string& help, const Version& version, const std::stri
   }
 }
 
-// The sub-model of sparse/ with the most registered images.
-std::pair<ColmapModel, int> LargestModel(const fs::path& sparse) {
-  ColmapModel best;
+// The folder of the sub-model of sparse/ with the most registered images (empty: none), and
+// how many sub-models there are.
+std::pair<fs::path, int> LargestModel(const fs::path& sparse) {
+  fs::path best;
+  size_t best_size = 0;
   int count = 0;
   std::vector<fs::path> dirs;
   for (const auto& entry : fs::directory_iterator(sparse)) {
@@ -295,15 +299,29 @@ std::pair<ColmapModel, int> LargestModel(const fs::path& sparse) {
   }
   std::sort(dirs.begin(), dirs.end());  // ties go to the lowest number, COLMAP's first model
   for (const auto& dir : dirs) {
-    ColmapModel model = ReadColmapModel(dir);
+    const ColmapModel model = ReadColmapModel(dir);
     spdlog::info("  model {}: {} photos, {} points", dir.filename().string(),
                  model.cameras.cameras.size(), model.points.size());
-    if (count == 0 || model.cameras.cameras.size() > best.cameras.cameras.size()) {
-      best = std::move(model);
+    if (count == 0 || model.cameras.cameras.size() > best_size) {
+      best = dir;
+      best_size = model.cameras.cameras.size();
     }
     ++count;
   }
-  return {std::move(best), count};
+  if (best_size == 0) best.clear();
+  return {best, count};
+}
+
+// `--name value` for each option the command's `-h` listing offers.
+std::vector<std::string> ListedOptions(
+    const std::string& help, const Version& version,
+    const std::vector<std::pair<std::string, std::string>>& key_values) {
+  std::vector<std::string> args;
+  for (const auto& [key, value] : key_values) {
+    const std::string name = PickOption(help, version, {key});
+    if (!name.empty()) args.insert(args.end(), {"--" + name, value});
+  }
+  return args;
 }
 
 }  // namespace
@@ -351,13 +369,140 @@ std::vector<LensGroup> GroupByLens(const fs::path& images_dir,
   return result;
 }
 
+std::string FirstLine(const std::string& text) { return text.substr(0, text.find('\n')); }
+
 void RemoveIfPresent(const fs::path& p) {
   std::error_code ec;
   fs::remove_all(p, ec);
   if (ec) Fail("{}: cannot remove: {}", p.string(), ec.message());
 }
 
+// Mapping, then refinement (see ColmapSfmOptions::refine_intrinsics_while_mapping): the
+// folder of the model kept, and how many sub-models the mapper made. `inputs` are the
+// mapper's database, images, photo list and threads.
+std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
+                                      const ColmapSfmOptions& o,
+                                      const std::vector<std::string>& inputs,
+                                      const fs::path& sparse, size_t num_photos) {
+  // Mapping holds every lens at its EXIF focal length without distortion: refined from the
+  // first two views of an object in the middle of the frame, focal length and distortion are
+  // unconstrained and the reconstruction collapses (torus_metal: 10 of 80 photos registered,
+  // k2 = 1.8). Once the photos are registered, a bundle adjustment refines them, and the
+  // photos still out are tried against that model with a looser registration test.
+  const std::string mapper_help = colmap.Capture({"mapper", "-h"});
+  const bool staged = !o.refine_intrinsics_while_mapping;
+  const std::vector<std::string> fixed_intrinsics =
+      staged ? ListedOptions(
+                   mapper_help, version,
+                   {{"Mapper.ba_refine_focal_length", "0"}, {"Mapper.ba_refine_extra_params", "0"}})
+             : std::vector<std::string>{};
+  auto mapper = [&](const std::vector<std::string>& more) {
+    std::vector<std::string> args = {"mapper"};
+    args.insert(args.end(), inputs.begin(), inputs.end());
+    args.insert(args.end(), fixed_intrinsics.begin(), fixed_intrinsics.end());
+    args.insert(args.end(), more.begin(), more.end());
+    return args;
+  };
+  spdlog::info("[3/3] mapping{}", staged ? " (intrinsics held at the EXIF focal length)" : "");
+  std::vector<std::string> first = {"--output_path", sparse.string()};
+  if (o.min_model_size > 0) {
+    first.insert(first.end(), {"--Mapper.min_model_size", std::to_string(o.min_model_size)});
+  }
+  colmap.Run("mapping", mapper(first));
+  auto [model_dir, num_models] = LargestModel(sparse);
+  if (model_dir.empty()) {
+    Fail("COLMAP registered none of the {} photos (too little overlap or texture?); see {}",
+         num_photos, colmap.log_path().string());
+  }
+  if (!staged) return {model_dir, num_models};
+
+  auto refine = [&](const fs::path& input, const std::string& name, bool principal_point) {
+    const fs::path output = o.work_dir / name;
+    RemoveIfPresent(output);
+    fs::create_directories(output);
+    spdlog::info("  bundle adjustment of focal lengths and distortion{}",
+                 principal_point ? ", with principal points" : "");
+    colmap.Run("bundle adjustment",
+               {"bundle_adjuster", "--input_path", input.string(), "--output_path", output.string(),
+                "--BundleAdjustment.refine_principal_point", principal_point ? "1" : "0"});
+    return output;
+  };
+  // The principal point is refined last, once, from the finished model.
+  auto with_principal_point = [&](const fs::path& model) {
+    if (o.refine_principal_point == "never") return model;
+    if (o.refine_principal_point == "auto") {
+      const double coverage = FrameCoverage(ReadColmapModel(model));
+      const bool refine_it = coverage >= o.principal_point_min_coverage;
+      spdlog::info("  the points cover {:.0f} % of the frame: principal points {}", 100 * coverage,
+                   refine_it ? "refined" : "kept at the centre");
+      if (!refine_it) return model;
+    }
+    return refine(model, "principal", true);
+  };
+  model_dir = refine(model_dir, "refined", false);
+  const size_t registered = ReadColmapModel(model_dir).cameras.cameras.size();
+  if (registered == num_photos) return {with_principal_point(model_dir), num_models};
+  spdlog::info("  registering the other {} photos against the refined model",
+               num_photos - registered);
+  const fs::path continued = o.work_dir / "continued";
+  RemoveIfPresent(continued);
+  fs::create_directories(continued);
+  // min_model_size 1: the mapper must not discard the model it was given for being small.
+  std::vector<std::string> more = {"--input_path",     model_dir.string(),        "--output_path",
+                                   continued.string(), "--Mapper.min_model_size", "1"};
+  // COLMAP's defaults (30 inliers, 25 %) guard a first registration; against a refined
+  // model, 12 points within its 12 px are no chance agreement (torus_metal's most
+  // featureless view, 305 keypoints, registers at 12).
+  const std::vector<std::string> looser = ListedOptions(
+      mapper_help, version,
+      {{"Mapper.abs_pose_min_num_inliers", "12"}, {"Mapper.abs_pose_min_inlier_ratio", "0.1"}});
+  more.insert(more.end(), looser.begin(), looser.end());
+  try {
+    colmap.Run("mapping the rest", mapper(more));
+  } catch (const Error& e) {
+    // The refined model stands; only the second chance for the others is lost.
+    spdlog::warn("COLMAP could not register more photos; keeping the {} registered ({})",
+                 registered, FirstLine(e.what()));
+    return {with_principal_point(model_dir), num_models};
+  }
+  if (ReadColmapModel(continued).cameras.cameras.size() > registered) {
+    model_dir = refine(continued, "final", false);
+  }
+  return {with_principal_point(model_dir), num_models};
+}
+
 }  // namespace
+
+double FrameCoverage(const ColmapModel& model) {
+  constexpr int kGrid = 8;
+  constexpr int kMinPoints = 3;
+  std::unordered_map<uint32_t, size_t> index_of;
+  for (size_t i = 0; i < model.image_ids.size(); ++i) index_of[model.image_ids[i]] = i;
+  std::vector<std::array<int, kGrid * kGrid>> counts(model.cameras.cameras.size());
+  for (auto& c : counts) c.fill(0);
+  for (const SparsePoint& p : model.points) {
+    for (uint32_t id : p.track_images) {
+      const auto it = index_of.find(id);
+      if (it == index_of.end()) continue;
+      const Camera& cam = model.cameras.cameras[it->second];
+      glm::dvec2 pixel;
+      if (!cam.Project(p.position, &pixel)) continue;
+      const int gx = int(kGrid * pixel.x / cam.intrinsics.width);
+      const int gy = int(kGrid * pixel.y / cam.intrinsics.height);
+      if (gx < 0 || gy < 0 || gx >= kGrid || gy >= kGrid) continue;
+      ++counts[it->second][size_t(gy * kGrid + gx)];
+    }
+  }
+  if (counts.empty()) return 0;
+  std::vector<double> share;
+  for (const auto& c : counts) {
+    share.push_back(
+        double(std::count_if(c.begin(), c.end(), [](int n) { return n >= kMinPoints; })) /
+        (kGrid * kGrid));
+  }
+  std::nth_element(share.begin(), share.begin() + share.size() / 2, share.end());
+  return share[share.size() / 2];
+}
 
 void ColmapSfmOptions::Check() const {
   if (images_dir.empty() || !fs::is_directory(images_dir)) {
@@ -377,6 +522,14 @@ void ColmapSfmOptions::Check() const {
   }
   if (matcher != "auto" && matcher != "exhaustive" && matcher != "sequential") {
     Fail("colmap: matcher '{}' is not auto, exhaustive or sequential", matcher);
+  }
+  if (refine_principal_point != "auto" && refine_principal_point != "always" &&
+      refine_principal_point != "never") {
+    Fail("colmap: refine_principal_point '{}' is not auto, always or never",
+         refine_principal_point);
+  }
+  if (!(principal_point_min_coverage >= 0 && principal_point_min_coverage <= 1)) {
+    Fail("colmap: principal_point_min_coverage must be in [0, 1]");
   }
   if (exhaustive_max_photos < 2) Fail("colmap: exhaustive_max_photos must be at least 2");
   if (sequential_overlap < 1) Fail("colmap: sequential_overlap must be at least 1");
@@ -503,22 +656,13 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
     colmap.Run("keyframe matching", import);
   }
 
-  spdlog::info("[3/3] mapping");
-  std::vector<std::string> map = {"mapper",        "--database_path",      database.string(),
-                                  "--image_path",  o.images_dir.string(),  "--output_path",
-                                  sparse.string(), "--Mapper.num_threads", threads};
-  map.insert(map.end(), image_list_args.begin(), image_list_args.end());
-  if (o.min_model_size > 0) {
-    map.insert(map.end(), {"--Mapper.min_model_size", std::to_string(o.min_model_size)});
-  }
-  colmap.Run("mapping", map);
-
-  auto [model, num_models] = LargestModel(sparse);
-  if (num_models == 0 || model.cameras.cameras.empty()) {
-    Fail("COLMAP registered none of the {} photos (too little overlap or texture?); see {}",
-         photos.size(), colmap.log_path().string());
-  }
-  result.model = std::move(model);
+  std::vector<std::string> mapper_inputs = {"--database_path",      database.string(),
+                                            "--image_path",         o.images_dir.string(),
+                                            "--Mapper.num_threads", threads};
+  mapper_inputs.insert(mapper_inputs.end(), image_list_args.begin(), image_list_args.end());
+  auto [model_dir, num_models] =
+      MapAndRefine(colmap, version, o, mapper_inputs, sparse, photos.size());
+  result.model = ReadColmapModel(model_dir);
   result.num_models = num_models;
   std::set<std::string> registered;
   for (const auto& cam : result.model.cameras.cameras) registered.insert(cam.image_name);

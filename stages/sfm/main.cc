@@ -125,8 +125,10 @@ std::map<std::string, relume::PhotoExif> ReadablePhotos(const relume::Shoot& sho
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string shoot_dir, workspace, import_cameras, colmap = "colmap", matcher = "auto",
-                                                    camera_grouping = "lens";
+  std::string shoot_dir, workspace, import_cameras,
+      colmap = "colmap", matcher = "auto", camera_grouping = "lens",
+      camera_model = relume::ColmapSfmOptions().camera_model,
+      refine_principal_point = relume::ColmapSfmOptions().refine_principal_point;
   ScaleOptions scale_options;
   int keyframe_every = 0;
   std::string unreadable = "refuse";
@@ -147,6 +149,15 @@ int main(int argc, char** argv) {
                        "Photos sharing intrinsics in COLMAP: lens (EXIF body+lens+focal), folder, "
                        "photo")
             ->capture_default_str();
+        app.add_option("--camera-model", camera_model,
+                       "COLMAP camera model refined per lens: RADIAL (k1, k2), OPENCV (and p1, "
+                       "p2), FULL_OPENCV (and k3), SIMPLE_RADIAL, PINHOLE, SIMPLE_PINHOLE")
+            ->capture_default_str();
+        app.add_option("--refine-principal-point", refine_principal_point,
+                       "Principal points in the last bundle adjustment: auto (refined where the "
+                       "sparse points cover a third of the frame), always, never")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"auto", "always", "never"}));
         app.add_option(
                "--keyframe-every", keyframe_every,
                "Sequential matching's loop-closing pass against every k-th photo (0 = auto, "
@@ -177,6 +188,8 @@ int main(int argc, char** argv) {
         relume::Json params = {{"import_cameras", !import_cameras.empty()},
                                {"matcher", matcher},
                                {"camera_grouping", camera_grouping},
+                               {"camera_model", camera_model},
+                               {"refine_principal_point", refine_principal_point},
                                {"keyframe_every", keyframe_every},
                                {"unreadable", unreadable},
                                {"scale", scale_options.source},
@@ -207,6 +220,8 @@ int main(int argc, char** argv) {
           options.colmap = colmap;
           options.matcher = matcher;
           options.camera_grouping = camera_grouping;
+          options.camera_model = camera_model;
+          options.refine_principal_point = refine_principal_point;
           options.keyframe_every = keyframe_every;
           relume::ColmapSfmResult result;
           try {

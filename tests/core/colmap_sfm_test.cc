@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -76,8 +77,52 @@ TEST(ColmapSfm, OptionsAreChecked) {
   o.camera_model = "OPENCV_FISHEYE";
   EXPECT_THROW(o.Check(), Error);
   o.camera_model = "OPENCV";
+  o.refine_principal_point = "sometimes";
+  EXPECT_THROW(o.Check(), Error);
+  o.refine_principal_point = "auto";
+  o.principal_point_min_coverage = 1.5;
+  EXPECT_THROW(o.Check(), Error);
+  o.principal_point_min_coverage = 0.3;
   o.images_dir = "/nonexistent";
   EXPECT_THROW(o.Check(), Error);
+}
+
+// One 800 x 600 photo at the origin looking down +z; `per_cell` points at the centre of every
+// cell of the 8 x 8 grid for which `keep(gx, gy)` holds.
+ColmapModel OnePhotoModel(int per_cell, const std::function<bool(int, int)>& keep) {
+  ColmapModel model;
+  Camera cam;
+  cam.image_name = "a.jpg";
+  cam.intrinsics = {800, 600, 700, 700, 400, 300};
+  cam.R = glm::dmat3(1.0);
+  cam.t = glm::dvec3(0.0);
+  model.cameras.cameras.push_back(cam);
+  model.image_ids.push_back(7);
+  for (int gy = 0; gy < 8; ++gy) {
+    for (int gx = 0; gx < 8; ++gx) {
+      if (!keep(gx, gy)) continue;
+      for (int k = 0; k < per_cell; ++k) {
+        SparsePoint p;
+        const double u = (gx + 0.5) * 100, v = (gy + 0.5) * 75;
+        p.position = glm::dvec3((u - 400) / 700, (v - 300) / 700, 1.0) * (2.0 + k);
+        p.track_images = {7};
+        model.points.push_back(p);
+      }
+    }
+  }
+  return model;
+}
+
+TEST(ColmapSfm, FrameCoverageCountsCellsWithPoints) {
+  const auto all = [](int, int) { return true; };
+  const auto middle = [](int gx, int gy) { return gx >= 3 && gx <= 4 && gy >= 3 && gy <= 4; };
+  EXPECT_DOUBLE_EQ(FrameCoverage(OnePhotoModel(3, all)), 1.0);
+  EXPECT_DOUBLE_EQ(FrameCoverage(OnePhotoModel(2, all)), 0.0);  // too few in each cell
+  EXPECT_DOUBLE_EQ(FrameCoverage(OnePhotoModel(3, middle)), 4.0 / 64);
+  // Points the photo does not observe do not count.
+  ColmapModel unseen = OnePhotoModel(3, all);
+  for (SparsePoint& p : unseen.points) p.track_images = {8};
+  EXPECT_DOUBLE_EQ(FrameCoverage(unseen), 0.0);
 }
 
 TEST(ColmapSfm, KeyframePairsCloseLoopsWithoutRepeatingSequentialPairs) {
@@ -174,6 +219,14 @@ TEST(ColmapSfm, RunsColmapOnEightPhotos) {
   // One body and lens in EXIF: one camera group, so every photo has the same intrinsics.
   ASSERT_EQ(r.camera_groups.size(), 1u);
   EXPECT_NE(r.camera_groups[0].find("(8 photos)"), std::string::npos) << r.camera_groups[0];
+  // Mapped at the EXIF focal length without distortion, then bundle-adjusted: the model is
+  // the refined one, with the 24 mm lens's barrel distortion (Metashape: k1 = -0.11) and
+  // tangential terms that RADIAL does not have.
+  EXPECT_TRUE(fs::exists(o.work_dir / "refined" / "cameras.bin"));
+  const Intrinsics& lens = r.model.cameras.cameras[0].intrinsics;
+  EXPECT_LT(lens.k1, -0.01);
+  EXPECT_EQ(lens.p1, 0);
+  EXPECT_EQ(lens.p2, 0);
   for (const Camera& cam : r.model.cameras.cameras) {
     EXPECT_GT(cam.intrinsics.fx, 0);
     EXPECT_EQ(cam.intrinsics.fx, r.model.cameras.cameras[0].intrinsics.fx);
