@@ -15,6 +15,7 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -487,8 +488,8 @@ double FrameCoverage(const ColmapModel& model) {
       const Camera& cam = model.cameras.cameras[it->second];
       glm::dvec2 pixel;
       if (!cam.Project(p.position, &pixel)) continue;
-      const int gx = int(kGrid * pixel.x / cam.intrinsics.width);
-      const int gy = int(kGrid * pixel.y / cam.intrinsics.height);
+      const int gx = int(std::floor(kGrid * pixel.x / cam.intrinsics.width));
+      const int gy = int(std::floor(kGrid * pixel.y / cam.intrinsics.height));
       if (gx < 0 || gy < 0 || gx >= kGrid || gy >= kGrid) continue;
       ++counts[it->second][size_t(gy * kGrid + gx)];
     }
