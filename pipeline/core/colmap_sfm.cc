@@ -418,7 +418,7 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
   if (!staged) return {model_dir, num_models};
 
   auto refine = [&](const fs::path& input, const std::string& name, bool principal_point) {
-    const fs::path output = o.work_dir / name;
+    fs::path output = o.work_dir / name;
     RemoveIfPresent(output);
     fs::create_directories(output);
     spdlog::info("  bundle adjustment of focal lengths and distortion{}",
@@ -475,7 +475,7 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
 }  // namespace
 
 double FrameCoverage(const ColmapModel& model) {
-  constexpr int kGrid = 8;
+  constexpr size_t kGrid = 8;
   constexpr int kMinPoints = 3;
   std::unordered_map<uint32_t, size_t> index_of;
   for (size_t i = 0; i < model.image_ids.size(); ++i) index_of[model.image_ids[i]] = i;
@@ -488,21 +488,23 @@ double FrameCoverage(const ColmapModel& model) {
       const Camera& cam = model.cameras.cameras[it->second];
       glm::dvec2 pixel;
       if (!cam.Project(p.position, &pixel)) continue;
-      const int gx = int(std::floor(kGrid * pixel.x / cam.intrinsics.width));
-      const int gy = int(std::floor(kGrid * pixel.y / cam.intrinsics.height));
-      if (gx < 0 || gy < 0 || gx >= kGrid || gy >= kGrid) continue;
-      ++counts[it->second][size_t(gy * kGrid + gx)];
+      const double gx = std::floor(double(kGrid) * pixel.x / cam.intrinsics.width);
+      const double gy = std::floor(double(kGrid) * pixel.y / cam.intrinsics.height);
+      if (gx < 0 || gy < 0 || gx >= double(kGrid) || gy >= double(kGrid)) continue;
+      ++counts[it->second][size_t(gy) * kGrid + size_t(gx)];
     }
   }
   if (counts.empty()) return 0;
   std::vector<double> share;
+  share.reserve(counts.size());
   for (const auto& c : counts) {
     share.push_back(
         double(std::count_if(c.begin(), c.end(), [](int n) { return n >= kMinPoints; })) /
-        (kGrid * kGrid));
+        double(kGrid * kGrid));
   }
-  std::nth_element(share.begin(), share.begin() + share.size() / 2, share.end());
-  return share[share.size() / 2];
+  const auto middle = share.begin() + std::ptrdiff_t(share.size() / 2);
+  std::nth_element(share.begin(), middle, share.end());
+  return *middle;
 }
 
 void ColmapSfmOptions::Check() const {
