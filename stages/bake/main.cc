@@ -58,12 +58,9 @@ int main(int argc, char** argv) {
         }
         // The residuals leave out what the fit explained as diffuse: the flash light off the
         // object's own walls too, with the fit's ray count (from its record) and its albedo.
-        const relume::Json& stages = bundle.provenance.at("stages");
-        const auto fit = stages.find("fit");
-        const relume::Json parameters =
-            fit != stages.end() ? fit->value("parameters", relume::Json()) : relume::Json();
-        const int interreflection_rays =
-            parameters.is_object() ? parameters.value("interreflection_rays", 0) : 0;
+        // 0 when there is no fit record or it has no such parameter.
+        const int interreflection_rays = bundle.provenance.value(
+            relume::Json::json_pointer("/stages/fit/parameters/interreflection_rays"), 0);
         std::vector<glm::vec3> indirect;
         if (interreflection_rays > 0) {
           indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
