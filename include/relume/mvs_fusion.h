@@ -1,7 +1,7 @@
 // Depth-map fusion: keep the depths that agree with neighbour views (the geometric
 // consistency check of Schönberger et al. 2016 / Galliani et al. 2015: reproject through the
-// neighbour's depth map and back), carve with the masks, and average the survivors per voxel
-// into one oriented point cloud for surface reconstruction.
+// neighbour's depth map and back), carve with the masks, keep what lies in the object region,
+// and average the survivors per voxel into one oriented point cloud for surface reconstruction.
 #pragma once
 
 #include <filesystem>
@@ -11,6 +11,7 @@
 
 #include "relume/mvs_patchmatch.h"
 #include "relume/mvs_views.h"
+#include "relume/object_region.h"
 
 namespace relume {
 
@@ -28,13 +29,15 @@ struct FusionOptions {
   float max_normal_deg = 30.0f;
   double voxel_size = 0;  // metres; 0: the median pixel footprint
   bool carve_with_masks = true;
+  ObjectRegion region;  // points outside it are dropped (unbounded: none)
 };
 
 struct FusionResult {
   OrientedPoints points;
   double voxel_size = 0;
   size_t consistent_samples = 0;
-  size_t carved = 0;
+  size_t carved = 0;          // seen outside a mask
+  size_t outside_region = 0;  // outside options.region
 };
 
 FusionResult FuseDepthMaps(const std::vector<MvsView>& views,

@@ -40,7 +40,9 @@ struct MvsViewOptions {
   int num_neighbours = 5;
   double min_angle_deg = 4;  // triangulation angle range for neighbour views
   double max_angle_deg = 45;
-  int max_views = 0;  // 0: every photo; else this many, evenly spread over the sorted names
+  // 0: every photo; else this many, evenly spread over the sorted names. PatchMatch costs ~5 s
+  // a 640-pixel view on 2 cores without masks: 100 views of a 400-photo shoot take 8 minutes.
+  int max_views = 100;
 };
 
 // Loads, undistorts and resizes the photos that have a camera, with their masks (dilated by

@@ -146,6 +146,10 @@ FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
       ++result.carved;
       continue;
     }
+    if (!o.region.Contains(glm::dvec3(fused.positions[i]))) {
+      ++result.outside_region;
+      continue;
+    }
     result.points.positions.push_back(fused.positions[i]);
     result.points.normals.push_back(fused.normals[i]);
     result.points.support.push_back(fused.support[i]);

@@ -1,12 +1,13 @@
 // relume_mesh: the object's surface with a UV atlas. Either imports a mesh made elsewhere
 // (OBJ or PLY, keeping its UVs) or builds it from the photos and the sfm stage's cameras:
 // PatchMatch depth and normal maps per photo, geometric-consistency fusion (carved by the
-// masks when the shoot has them), screened Poisson, trimming, the largest component, small
-// holes closed, quadric decimation and relume's own UV atlas.
-// Writes WS/mesh/mesh.obj (read by the later stages) and WS/mesh/mesh.ply.
+// masks when the shoot has them, else kept inside the cameras' hull), screened Poisson, trimming,
+// the largest component, small holes closed, quadric decimation and relume's own UV atlas. Writes
+// WS/mesh/mesh.obj (read by the later stages) and WS/mesh/mesh.ply.
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "relume/camera.h"
@@ -19,6 +20,7 @@
 #include "relume/mvs_fusion.h"
 #include "relume/mvs_patchmatch.h"
 #include "relume/mvs_views.h"
+#include "relume/object_region.h"
 #include "relume/shoot.h"
 #include "relume/stage.h"
 #include "relume/uv_atlas.h"
@@ -32,6 +34,8 @@ struct Options {
   relume::PatchMatchOptions patchmatch;
   relume::FusionOptions fusion;
   relume::PoissonOptions poisson;
+  std::string object_region = "auto";
+  double region_margin = 0.1;
   double trim_distance_voxels = 5;
   double min_component_ratio = 0.1;
   size_t max_hole_edges = 200;
@@ -50,6 +54,37 @@ void FinishAndWrite(relume::StageRun& run, relume::Mesh mesh, relume::Json summa
   summary["faces"] = mesh.FaceCount();
   summary["vertices"] = mesh.positions.size();
   run.Commit(summary);
+}
+
+// The region the object can be in (object_region.h): the cameras' hull for a shoot without
+// masks ("auto"), since its photos also see the room; masks carve the object more closely.
+relume::ObjectRegion ChooseObjectRegion(const Options& o, const relume::Shoot& shoot,
+                                        const relume::CameraSet& cameras) {
+  if (o.object_region == "none" || (o.object_region == "auto" && !shoot.masks_dir.empty())) {
+    spdlog::info("object region: none ({})",
+                 o.object_region == "none" ? "--object-region none" : "the masks carve the object");
+    return {};
+  }
+  std::vector<glm::dvec3> centres;
+  for (const relume::Camera& c : cameras.cameras) centres.push_back(c.Center());
+  const relume::ObjectRegion region = relume::ObjectRegion::AroundCameras(centres, o.region_margin);
+  // A flat hull (one ring of cameras at one height) says nothing about the object's height.
+  if (region.MinWidth() < 0.2 * region.MaxWidth()) {
+    const std::string why = fmt::format(
+        "the {} cameras span a flat region ({:.3g} thick, {:.3g} wide), which cannot bound the "
+        "object above and below",
+        centres.size(), region.MinWidth(), region.MaxWidth());
+    if (o.object_region == "cameras") {
+      relume::Fail("--object-region cameras: {}; use masks or --object-region none", why);
+    }
+    spdlog::warn("object region: none: {}; the room the photos see may become part of the mesh",
+                 why);
+    return {};
+  }
+  spdlog::info(
+      "object region: inside the hull of the {} camera centres, margin {:.0f}% of its width",
+      centres.size(), 100 * o.region_margin);
+  return region;
 }
 
 void ImportMesh(const Options& o) {
@@ -91,6 +126,8 @@ void MeshFromPhotos(const Options& o) {
                                    {"max_cost", o.patchmatch.max_cost},
                                    {"min_consistent", o.fusion.min_consistent},
                                    {"voxel_size", o.fusion.voxel_size},
+                                   {"object_region", o.object_region},
+                                   {"region_margin", o.region_margin},
                                    {"poisson_depth", o.poisson.depth},
                                    {"poisson_trim", o.poisson.trim},
                                    {"trim_distance_voxels", o.trim_distance_voxels},
@@ -112,8 +149,20 @@ void MeshFromPhotos(const Options& o) {
   spdlog::info("[1/6] loading photos ({}, masks {})", shoot.images_dir.string(),
                shoot.masks_dir.empty() ? "none" : shoot.masks_dir.string());
   const relume::CameraSet cameras = relume::ReadCamerasJson(sfm / "cameras.json");
+  relume::FusionOptions fusion_options = o.fusion;
+  fusion_options.region = ChooseObjectRegion(o, shoot, cameras);
   std::vector<relume::SparsePoint> points;
   if (relume::fs::exists(sfm / "sparse")) points = relume::ReadColmapModel(sfm / "sparse").points;
+  // Each view's depth range comes from the sparse points it sees: the object's only.
+  const size_t all_points = points.size();
+  points.erase(std::remove_if(points.begin(), points.end(),
+                              [&](const relume::SparsePoint& p) {
+                                return !fusion_options.region.Contains(p.position);
+                              }),
+               points.end());
+  if (points.size() < all_points) {
+    spdlog::info("{} of {} sparse points lie in the object region", points.size(), all_points);
+  }
   const std::vector<relume::MvsView> views = relume::LoadMvsViews(shoot, cameras, points, o.views);
   spdlog::info("{} views at {}x{}, {} sparse points", views.size(), views[0].width, views[0].height,
                points.size());
@@ -134,12 +183,13 @@ void MeshFromPhotos(const Options& o) {
 
   spdlog::info("[3/6] fusing depth maps");
   t = std::chrono::steady_clock::now();
-  const relume::FusionResult fused = relume::FuseDepthMaps(views, maps, o.fusion);
+  const relume::FusionResult fused = relume::FuseDepthMaps(views, maps, fusion_options);
   std::vector<relume::DepthNormalMap>().swap(maps);
   spdlog::info(
       "{} consistent depth samples -> {} points (voxel {:.2f} mm, {} carved by the "
-      "masks)",
-      fused.consistent_samples, fused.points.size(), fused.voxel_size * 1e3, fused.carved);
+      "masks, {} outside the object region)",
+      fused.consistent_samples, fused.points.size(), fused.voxel_size * 1e3, fused.carved,
+      fused.outside_region);
   if (fused.points.size() < 100) {
     relume::Fail(
         "multi-view stereo found only {} consistent points; the photos may not "
@@ -149,6 +199,8 @@ void MeshFromPhotos(const Options& o) {
   relume::WritePointsPly(run.Output() / "fused.ply", fused.points);
   summary["fused_points"] = fused.points.size();
   summary["voxel_size_m"] = fused.voxel_size;
+  summary["object_region"] = fusion_options.region.Unbounded() ? "none" : "cameras";
+  summary["points_outside_region"] = fused.outside_region;
   timing["fusion"] = Seconds(t);
 
   spdlog::info("[4/6] screened Poisson surface (octree depth {})", o.poisson.depth);
@@ -204,8 +256,7 @@ int main(int argc, char** argv) {
         app.add_option("shoot", o.shoot,
                        "Shoot folder (images/, masks/); needed without --import-mesh");
         app.add_option("--workspace,-w", o.workspace, "Workspace folder")->required();
-        app.add_option("--import-mesh", o.import_mesh,
-                       "Mesh made elsewhere, with UVs (OBJ or PLY)")
+        app.add_option("--import-mesh", o.import_mesh, "Mesh made elsewhere, with UVs (OBJ or PLY)")
             ->type_name("PATH");
         app.add_flag("--force", o.force, "Rerun even when up to date");
         app.add_option("--max-image-size", o.views.max_image_size,
@@ -228,6 +279,16 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--voxel-size", o.fusion.voxel_size,
                        "Fusion voxel in metres (0: pixel size)")
+            ->capture_default_str();
+        app.add_option("--object-region", o.object_region,
+                       "Where the object can be: cameras (inside the camera centres' hull), "
+                       "none, or auto (cameras when the shoot has no masks)")
+            ->check(CLI::IsMember({"auto", "cameras", "none"}))
+            ->capture_default_str();
+        app.add_option("--region-margin", o.region_margin,
+                       "How far the object region reaches beyond the cameras' hull, as a share "
+                       "of its width")
+            ->check(CLI::Range(0.0, 2.0))
             ->capture_default_str();
         app.add_option("--poisson-depth", o.poisson.depth, "Poisson octree depth")
             ->capture_default_str();

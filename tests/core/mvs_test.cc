@@ -131,6 +131,29 @@ TEST(MvsTest, FusionKeepsConsistentPointsOnTheSurface) {
     if (a.hit && std::abs(a.distance - 0.01f) < 0.003f) ++near;
   }
   EXPECT_GT(double(near) / fused.points.size(), 0.9);
+
+  // An object region around the upper half of the object keeps exactly the points inside it.
+  glm::vec3 lo(1e9f), hi(-1e9f);
+  for (const glm::vec3& p : fused.points.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const float mid_z = 0.5f * (lo.z + hi.z);
+  std::vector<glm::dvec3> corners;
+  for (int i = 0; i < 8; ++i) {
+    corners.emplace_back(i & 1 ? hi.x + 0.01 : lo.x - 0.01, i & 2 ? hi.y + 0.01 : lo.y - 0.01,
+                         i & 4 ? hi.z + 0.01 : mid_z);
+  }
+  o.region = ObjectRegion::AroundCameras(corners, 0.0);
+  const FusionResult upper = FuseDepthMaps(views, maps, o);
+  EXPECT_GT(upper.outside_region, fused.points.size() / 5);
+  EXPECT_EQ(upper.points.size() + upper.outside_region, fused.points.size());
+  // The k-DOP bounds the box's bottom face a little loosely (its directions are not the axes).
+  const float low_z = lo.z + 0.25f * (hi.z - lo.z);
+  size_t above = 0;
+  for (const glm::vec3& p : fused.points.positions) above += p.z > mid_z;
+  EXPECT_GE(upper.points.size(), above);
+  for (const glm::vec3& p : upper.points.positions) EXPECT_GT(p.z, low_z);
 }
 
 }  // namespace
