@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "relume/error.h"
+#include "relume/oiio_open.h"
 
 namespace relume {
 namespace {
@@ -40,7 +41,7 @@ std::vector<double> ExposureNormalisation(const std::vector<PhotoExif>& exifs) {
 }
 
 PhotoExif ReadPhotoExif(const std::filesystem::path& path) {
-  auto input = OIIO::ImageInput::open(path.string());
+  auto input = OpenImageInput(path);
   if (!input) Fail("{}: cannot read the photo's header: {}", path.string(), OIIO::geterror());
   const OIIO::ImageSpec& spec = input->spec();
   PhotoExif exif;

@@ -16,6 +16,7 @@
 
 #include "relume/error.h"
 #include "relume/files.h"
+#include "relume/oiio_open.h"
 
 namespace relume {
 namespace {
@@ -61,7 +62,7 @@ std::unique_ptr<OIIO::ImageInput> OpenChecked(const fs::path& path) {
   // Keep PNG/TIFF colour straight (unassociated): OIIO would otherwise premultiply by alpha.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto input = OIIO::ImageInput::open(path.string(), &config);
+  auto input = OpenImageInput(path, &config);
   if (!input) Fail("image {}: cannot open as an image: {}", path.string(), OiioError());
   const OIIO::ImageSpec& spec = input->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0) {

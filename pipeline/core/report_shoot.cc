@@ -12,6 +12,7 @@
 #include "relume/error.h"
 #include "relume/json_io.h"
 #include "relume/mesh.h"
+#include "relume/oiio_open.h"
 #include "relume/report.h"
 #include "relume/report_images.h"
 #include "relume/report_svg.h"
@@ -52,7 +53,7 @@ std::string AttributeText(const OIIO::ImageSpec& spec, const std::string& name) 
 // One photo's EXIF values per field label ("" when absent).
 std::vector<std::string> ReadExif(const fs::path& path) {
   std::vector<std::string> values;
-  auto in = OIIO::ImageInput::open(path.string());
+  auto in = OpenImageInput(path);
   for (const auto& [label, names] : ExifFields()) {
     std::string value;
     if (in) {
@@ -250,8 +251,8 @@ report::Section ShootSection(const ReportContext& ctx, Json* json) {
     if (measured) photo["mean_reprojection_error_px"] = error->second.second;
     photos.push_back(photo);
   }
-  s.html += report::Table({"#", "photo", "state", "observations", "reprojection error (px)"},
-                          rows, "scroll");
+  s.html += report::Table({"#", "photo", "state", "observations", "reprojection error (px)"}, rows,
+                          "scroll");
 
   *json = {{"available", true},
            {"photos", n},

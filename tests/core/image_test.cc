@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
 
 #include "relume/error.h"
 #include "test_paths.h"
@@ -181,6 +184,27 @@ TEST(ImageMethodsTest, BilinearUsesPixelCentresAndClamps) {
   EXPECT_FLOAT_EQ(image.BilinearRgb(-5.0, 9.0).x, 2.0f);  // clamped to (0,1)
   EXPECT_FLOAT_EQ(image.Bilinear(1.5, 1.5, 1), 3.0f);
   EXPECT_EQ(image.Rgb(1, 1), glm::vec3(3.0f));
+}
+
+// OpenImageIO 2.4 crashes when threads open JPEGs with ICC profiles together (issue #3756): the
+// report's contact sheet of the Rodin's 400 photos crashed in one run of four. A race, so this
+// reading of all of them in parallel catches it only now and then; it guards OpenImageInput.
+TEST(ImageThreadsTest, OpensJpegsWithIccProfilesFromManyThreads) {
+  const auto rodin = testing::SharedDataset("rodin");
+  if (rodin.empty()) GTEST_SKIP() << "../shared/datasets/rodin is not beside the checkout";
+  std::vector<std::filesystem::path> paths;
+  for (const auto& entry : std::filesystem::directory_iterator(rodin / "images")) {
+    paths.push_back(entry);
+  }
+  ASSERT_GE(paths.size(), 100u);
+  ASSERT_NE(OIIO::ImageInput::open(paths[0].string())->spec().find_attribute("ICCProfile"),
+            nullptr);
+  std::vector<int> longest(paths.size());
+  tbb::parallel_for(size_t(0), paths.size(), [&](size_t i) {
+    const Image photo = ReadImage(paths[i]);
+    longest[i] = std::max(photo.width, photo.height);
+  });
+  for (int side : longest) EXPECT_EQ(side, 1086);
 }
 
 }  // namespace
