@@ -33,8 +33,9 @@ struct ColmapSfmOptions {
   std::filesystem::path vocab_tree;  // turns on loop detection in sequential matching
   // Sequential matching's second pass (without a vocabulary tree, which Debian does not ship):
   // every photo is also matched against every k-th photo ("keyframes"), which closes the loops
-  // of a walk around the object. 0 picks k so that about 30 keyframes are used; -1 turns the
-  // pass off.
+  // of a walk around the object. 0 picks k so that about 15 keyframes are used (the Rodin's 400
+  // photos: 5,500 pairs, 10 minutes here; 30 keyframes registered 7 more photos in 9 more
+  // minutes); -1 turns the pass off.
   int keyframe_every = 0;
   // Photos to use, relative to images_dir ("a.jpg", "lens2/b.jpg"); empty: every image file.
   std::vector<std::string> image_names;

@@ -330,7 +330,7 @@ std::vector<std::string> ListedOptions(
 std::vector<std::pair<std::string, std::string>> KeyframePairs(
     const std::vector<std::string>& photos, int overlap, int keyframe_every) {
   const int n = static_cast<int>(photos.size());
-  const int k = keyframe_every > 0 ? keyframe_every : std::max(1, (n + 29) / 30);
+  const int k = keyframe_every > 0 ? keyframe_every : std::max(1, (n + 14) / 15);
   std::vector<std::pair<std::string, std::string>> pairs;
   for (int key = 0; key < n; key += k) {
     for (int i = 0; i < n; ++i) {
