@@ -67,13 +67,21 @@ relume::ObjectRegion ChooseObjectRegion(const Options& o, const relume::Shoot& s
   }
   std::vector<glm::dvec3> centres;
   for (const relume::Camera& c : cameras.cameras) centres.push_back(c.Center());
-  const relume::ObjectRegion region = relume::ObjectRegion::AroundCameras(centres, o.region_margin);
-  // A flat hull (one ring of cameras at one height) says nothing about the object's height.
-  if (region.MinWidth() < 0.2 * region.MaxWidth()) {
-    const std::string why = fmt::format(
-        "the {} cameras span a flat region ({:.3g} thick, {:.3g} wide), which cannot bound the "
-        "object above and below",
-        centres.size(), region.MinWidth(), region.MaxWidth());
+  relume::ObjectRegion region;
+  std::string why;
+  if (centres.size() < 4) {
+    why = fmt::format("{} camera(s) cannot enclose the object", centres.size());
+  } else {
+    region = relume::ObjectRegion::AroundCameras(centres, o.region_margin);
+    // A flat hull (one ring of cameras at one height) says nothing about the object's height.
+    if (region.MinWidth() < 0.2 * region.MaxWidth()) {
+      why = fmt::format(
+          "the {} cameras span a flat region ({:.3g} thick, {:.3g} wide), which cannot bound "
+          "the object above and below",
+          centres.size(), region.MinWidth(), region.MaxWidth());
+    }
+  }
+  if (!why.empty()) {
     if (o.object_region == "cameras") {
       relume::Fail("--object-region cameras: {}; use masks or --object-region none", why);
     }
