@@ -31,7 +31,10 @@ CameraSet TransformCameras(const CameraSet& cameras, const Similarity& s);
 ColmapModel TransformModel(const ColmapModel& model, const Similarity& s);
 
 // How far `estimate` is from `reference` after the similarity that best aligns their
-// camera centres (fitted on the photos both contain).
+// camera centres, fitted on the photos both contain. A mis-registered photo (a pose flipped to
+// the far side, metres away) would bend a least-squares fit and inflate every error, so the
+// fit is repeated without the photos whose centre error exceeds 3 times the median (they are
+// still measured and listed in `outliers`).
 struct CameraAlignment {
   struct PerPhoto {
     std::string image_name;
@@ -40,7 +43,8 @@ struct CameraAlignment {
   };
   Similarity similarity;  // estimate -> reference
   std::vector<PerPhoto> photos;
-  std::vector<std::string> missing;  // in the reference, not in the estimate
+  std::vector<std::string> missing;   // in the reference, not in the estimate
+  std::vector<std::string> outliers;  // left out of the final fit
   double median_rotation_deg = 0, max_rotation_deg = 0;
   double median_center_m = 0, max_center_m = 0;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include <Eigen/Dense>
 
@@ -93,7 +94,50 @@ CameraAlignment AlignCameras(const CameraSet& estimate, const CameraSet& referen
     Fail("camera alignment: only {} photo(s) are in both camera sets; at least 3 are needed",
          from.size());
   }
-  result.similarity = EstimateSimilarity(from, to);
+  // Least median of squares (Rousseeuw 1984): of the least-squares fit and the fits to 300
+  // random triples, the one with the smallest median centre error — a gross outlier bends the
+  // least-squares fit until every error looks alike — then least squares again on the photos
+  // within 3 of its median errors (a floor far below any real error keeps exact data whole).
+  auto errors_of = [&](const Similarity& sim) {
+    std::vector<double> errors;
+    for (size_t i = 0; i < from.size(); ++i)
+      errors.push_back(glm::length(sim.Apply(from[i]) - to[i]));
+    return errors;
+  };
+  double extent = 0;
+  for (const glm::dvec3& c : to) extent = std::max(extent, glm::length(c - to[0]));
+  Similarity best = EstimateSimilarity(from, to);
+  double best_median = Median(errors_of(best));
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<size_t> pick(0, from.size() - 1);
+  for (int trial = 0; trial < 300 && from.size() > 3; ++trial) {
+    const size_t a = pick(rng), b = pick(rng), c = pick(rng);
+    const double area = glm::length(glm::cross(from[b] - from[a], from[c] - from[a]));
+    const double span = glm::length(from[b] - from[a]) + glm::length(from[c] - from[a]);
+    if (a == b || b == c || a == c || !(area > 0.01 * span * span)) continue;
+    const Similarity candidate =
+        EstimateSimilarity({from[a], from[b], from[c]}, {to[a], to[b], to[c]});
+    const double median = Median(errors_of(candidate));
+    if (median < best_median) {
+      best = candidate;
+      best_median = median;
+    }
+  }
+  const double limit = std::max(3 * best_median, 1e-4 * extent);
+  const std::vector<double> errors = errors_of(best);
+  std::vector<bool> inlier(from.size());
+  std::vector<glm::dvec3> f, t;
+  for (size_t i = 0; i < from.size(); ++i) {
+    inlier[i] = errors[i] <= limit;
+    if (inlier[i]) {
+      f.push_back(from[i]);
+      t.push_back(to[i]);
+    }
+  }
+  result.similarity = f.size() >= 3 ? EstimateSimilarity(f, t) : best;
+  for (size_t i = 0; i < from.size(); ++i) {
+    if (!inlier[i]) result.outliers.push_back(ref[i]->image_name);
+  }
   const CameraSet aligned = [&] {
     CameraSet subset;
     for (const Camera* e : est) subset.cameras.push_back(*e);

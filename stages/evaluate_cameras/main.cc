@@ -28,7 +28,14 @@ int main(int argc, char** argv) {
         const size_t total = reference.cameras.size();
         spdlog::info("registered: {} of {} reference photos ({:.1f} %)", a.photos.size(), total,
                      100.0 * double(a.photos.size()) / double(total));
-        spdlog::info("similarity: scale {:.6g}", a.similarity.scale);
+        spdlog::info("similarity: scale {:.6g}, fitted on {} photos", a.similarity.scale,
+                     a.photos.size() - a.outliers.size());
+        if (!a.outliers.empty()) {
+          spdlog::warn(
+              "{} photo(s) left out of the fit, their centres more than 3 median errors off "
+              "(mis-registered?), e.g. {}",
+              a.outliers.size(), a.outliers.front());
+        }
         spdlog::info("rotation error: median {:.4f} deg, max {:.4f} deg", a.median_rotation_deg,
                      a.max_rotation_deg);
         spdlog::info("centre error: median {:.4f} mm, max {:.4f} mm (reference units x 1000)",
@@ -49,6 +56,7 @@ int main(int argc, char** argv) {
                                      {"reference_photos", total},
                                      {"registered", a.photos.size()},
                                      {"missing", a.missing},
+                                     {"outliers", a.outliers},
                                      {"similarity_scale", a.similarity.scale},
                                      {"median_rotation_deg", a.median_rotation_deg},
                                      {"max_rotation_deg", a.max_rotation_deg},

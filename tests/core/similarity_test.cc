@@ -77,6 +77,22 @@ TEST(Similarity, CamerasMovedBySimilarityAlignBackExactly) {
   EXPECT_LT(a2.median_rotation_deg, 1e-4);
   EXPECT_NEAR(a2.max_rotation_deg, 1.0, 1e-3);
   EXPECT_LT(a2.median_center_m, 1e-6);  // cameras.json keeps ~7 digits
+  EXPECT_TRUE(a2.outliers.empty());
+
+  // One photo mis-registered to the far side, 10 units away and flipped: it is left out of the
+  // fit, so the others still align exactly.
+  CameraSet flipped = moved;
+  Camera& far = flipped.cameras[2];
+  const glm::dvec3 far_center = far.Center() + glm::dvec3(10, 0, 0);
+  far.R =
+      glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(178.0), glm::dvec3(0, 0, 1))) * far.R;
+  far.t = -far.R * far_center;
+  const CameraAlignment a4 = AlignCameras(flipped, truth);
+  ASSERT_EQ(a4.outliers.size(), 1u);
+  EXPECT_EQ(a4.outliers[0], truth.cameras[2].image_name);
+  EXPECT_LT(a4.median_rotation_deg, 1e-4);
+  EXPECT_LT(a4.median_center_m, 1e-6);
+  EXPECT_GT(a4.max_rotation_deg, 170);
 
   // A reference that names the photos without extension (Metashape's labels) aligns the same.
   CameraSet labels = truth;
