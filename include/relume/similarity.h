@@ -33,8 +33,8 @@ ColmapModel TransformModel(const ColmapModel& model, const Similarity& s);
 // How far `estimate` is from `reference` after the similarity that best aligns their
 // camera centres, fitted on the photos both contain. A mis-registered photo (a pose flipped to
 // the far side, metres away) would bend a least-squares fit and inflate every error, so the
-// fit is repeated without the photos whose centre error exceeds 3 times the median (they are
-// still measured and listed in `outliers`).
+// fit starts from the least median of squares and is repeated without the photos whose centre
+// error exceeds 5 times its median (they are still measured and listed in `outliers`).
 struct CameraAlignment {
   struct PerPhoto {
     std::string image_name;

@@ -97,7 +97,7 @@ CameraAlignment AlignCameras(const CameraSet& estimate, const CameraSet& referen
   // Least median of squares (Rousseeuw 1984): of the least-squares fit and the fits to 300
   // random triples, the one with the smallest median centre error — a gross outlier bends the
   // least-squares fit until every error looks alike — then least squares again on the photos
-  // within 3 of its median errors (a floor far below any real error keeps exact data whole).
+  // within 5 of its median errors (a floor far below any real error keeps exact data whole).
   auto errors_of = [&](const Similarity& sim) {
     std::vector<double> errors;
     for (size_t i = 0; i < from.size(); ++i)
@@ -123,7 +123,7 @@ CameraAlignment AlignCameras(const CameraSet& estimate, const CameraSet& referen
       best_median = median;
     }
   }
-  const double limit = std::max(3 * best_median, 1e-4 * extent);
+  const double limit = std::max(5 * best_median, 1e-4 * extent);
   const std::vector<double> errors = errors_of(best);
   std::vector<bool> inlier(from.size());
   std::vector<glm::dvec3> f, t;

@@ -32,8 +32,8 @@ int main(int argc, char** argv) {
                      a.photos.size() - a.outliers.size());
         if (!a.outliers.empty()) {
           spdlog::warn(
-              "{} photo(s) left out of the fit, their centres more than 3 median errors off "
-              "(mis-registered?), e.g. {}",
+              "{} photo(s) left out of the fit, their centres more than 5 median errors off, "
+              "e.g. {}",
               a.outliers.size(), a.outliers.front());
         }
         spdlog::info("rotation error: median {:.4f} deg, max {:.4f} deg", a.median_rotation_deg,
