@@ -47,7 +47,7 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-void FinishAndWrite(relume::StageRun& run, relume::Mesh mesh, relume::Json summary) {
+void FinishAndWrite(relume::StageRun& run, const relume::Mesh& mesh, relume::Json summary) {
   relume::fs::create_directories(run.Output());
   relume::WriteMeshObj(run.Output() / "mesh.obj", mesh);
   relume::WriteMeshPly(run.Output() / "mesh.ply", mesh);
@@ -110,7 +110,7 @@ void ImportMesh(const Options& o) {
         "--import-mesh to build the surface (and its atlas) from the photos",
         o.import_mesh);
   }
-  FinishAndWrite(run, std::move(mesh), relume::Json::object());
+  FinishAndWrite(run, mesh, relume::Json::object());
 }
 
 void MeshFromPhotos(const Options& o) {
@@ -251,7 +251,7 @@ void MeshFromPhotos(const Options& o) {
   summary["views"] = views.size();
   timing["atlas"] = Seconds(t);
   summary["seconds_by_step"] = timing;
-  FinishAndWrite(run, std::move(mesh), summary);
+  FinishAndWrite(run, mesh, summary);
 }
 
 }  // namespace
