@@ -35,6 +35,7 @@
 #include "relume/error.h"
 #include "relume/exif.h"
 #include "relume/files.h"
+#include "relume/statistics.h"
 
 extern char** environ;
 
@@ -502,9 +503,7 @@ double FrameCoverage(const ColmapModel& model) {
         double(std::count_if(c.begin(), c.end(), [](int n) { return n >= kMinPoints; })) /
         double(kGrid * kGrid));
   }
-  const auto middle = share.begin() + std::ptrdiff_t(share.size() / 2);
-  std::nth_element(share.begin(), middle, share.end());
-  return *middle;
+  return Median(share);
 }
 
 void ColmapSfmOptions::Check() const {
