@@ -1,8 +1,10 @@
 #include "relume/mvs_fusion.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -141,6 +143,7 @@ FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
       }
     });
   }
+  OrientedPoints kept;
   for (size_t i = 0; i < fused.size(); ++i) {
     if (!keep[i]) {
       ++result.carved;
@@ -150,10 +153,75 @@ FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
       ++result.outside_region;
       continue;
     }
-    result.points.positions.push_back(fused.positions[i]);
-    result.points.normals.push_back(fused.normals[i]);
-    result.points.support.push_back(fused.support[i]);
+    kept.positions.push_back(fused.positions[i]);
+    kept.normals.push_back(fused.normals[i]);
+    kept.support.push_back(fused.support[i]);
   }
+  if (o.min_visible_fraction <= 0) {
+    result.points = std::move(kept);
+    return result;
+  }
+  // A point that most of the views facing it see behind the fused surface (a mirrored
+  // surrounding) is not on the object.
+  const std::vector<PointVisibility> visibility = CountVisibleViews(
+      views, kept, voxel, o.visibility_tolerance_voxels * voxel, o.max_view_angle_deg);
+  for (size_t i = 0; i < kept.size(); ++i) {
+    const PointVisibility& seen = visibility[i];
+    if (seen.visible == 0 || seen.visible < o.min_visible_fraction * seen.facing) {
+      ++result.hidden;
+      continue;
+    }
+    result.points.positions.push_back(kept.positions[i]);
+    result.points.normals.push_back(kept.normals[i]);
+    result.points.support.push_back(kept.support[i]);
+  }
+  return result;
+}
+
+std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views,
+                                               const OrientedPoints& points, double voxel_size,
+                                               double tolerance, double max_view_angle_deg) {
+  const double cos_facing = std::cos(max_view_angle_deg * M_PI / 180);
+  std::vector<std::atomic<int>> visible(points.size()), facing(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    visible[i].store(0, std::memory_order_relaxed);
+    facing[i].store(0, std::memory_order_relaxed);
+  }
+  tbb::parallel_for(size_t(0), views.size(), [&](size_t r) {
+    const MvsView& v = views[r];
+    std::vector<float> front(size_t(v.width) * v.height, std::numeric_limits<float>::infinity());
+    for (const glm::vec3& p : points.positions) {
+      glm::dvec2 px;
+      double z;
+      if (!ProjectInto(v, glm::dvec3(p), &px, &z)) continue;
+      const int radius = std::max(1, int(std::ceil(0.5 * voxel_size * v.fx / z)));
+      const int x0 = std::max(0, int(px.x) - radius),
+                x1 = std::min(v.width - 1, int(px.x) + radius);
+      const int y0 = std::max(0, int(px.y) - radius),
+                y1 = std::min(v.height - 1, int(px.y) + radius);
+      for (int y = y0; y <= y1; ++y) {
+        for (int x = x0; x <= x1; ++x) {
+          float& f = front[size_t(y) * v.width + x];
+          f = std::min(f, float(z));
+        }
+      }
+    }
+    const glm::dvec3 centre = v.Center();
+    for (size_t i = 0; i < points.size(); ++i) {
+      const glm::dvec3 p(points.positions[i]);
+      glm::dvec2 px;
+      double z;
+      if (!ProjectInto(v, p, &px, &z)) continue;
+      if (glm::dot(glm::dvec3(points.normals[i]), glm::normalize(centre - p)) < cos_facing)
+        continue;
+      facing[i].fetch_add(1, std::memory_order_relaxed);
+      if (z <= front[size_t(int(px.y)) * v.width + int(px.x)] + tolerance) {
+        visible[i].fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+  });
+  std::vector<PointVisibility> result(points.size());
+  for (size_t i = 0; i < points.size(); ++i) result[i] = {visible[i].load(), facing[i].load()};
   return result;
 }
 

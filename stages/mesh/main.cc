@@ -134,6 +134,7 @@ void MeshFromPhotos(const Options& o) {
                                    {"max_cost", o.patchmatch.max_cost},
                                    {"min_consistent", o.fusion.min_consistent},
                                    {"voxel_size", o.fusion.voxel_size},
+                                   {"min_visible_fraction", o.fusion.min_visible_fraction},
                                    {"object_region", o.object_region},
                                    {"region_margin", o.region_margin},
                                    {"poisson_depth", o.poisson.depth},
@@ -195,9 +196,9 @@ void MeshFromPhotos(const Options& o) {
   std::vector<relume::DepthNormalMap>().swap(maps);
   spdlog::info(
       "{} consistent depth samples -> {} points (voxel {:.2f} mm, {} carved by the "
-      "masks, {} outside the object region)",
+      "masks, {} outside the object region, {} hidden behind the surface)",
       fused.consistent_samples, fused.points.size(), fused.voxel_size * 1e3, fused.carved,
-      fused.outside_region);
+      fused.outside_region, fused.hidden);
   if (fused.points.size() < 100) {
     relume::Fail(
         "multi-view stereo found only {} consistent points; the photos may not "
@@ -209,6 +210,7 @@ void MeshFromPhotos(const Options& o) {
   summary["voxel_size_m"] = fused.voxel_size;
   summary["object_region"] = fusion_options.region.Unbounded() ? "none" : "cameras";
   summary["points_outside_region"] = fused.outside_region;
+  summary["hidden_points"] = fused.hidden;
   timing["fusion"] = Seconds(t);
 
   spdlog::info("[4/6] screened Poisson surface (octree depth {})", o.poisson.depth);
@@ -284,6 +286,11 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--min-consistent", o.fusion.min_consistent,
                        "Neighbour views that must agree with a depth")
+            ->capture_default_str();
+        app.add_option("--min-visible-fraction", o.fusion.min_visible_fraction,
+                       "Drop fused points that are the front-most surface in less than this "
+                       "share of the views facing them (mirrored phantoms; 0: keep all)")
+            ->check(CLI::Range(0.0, 1.0))
             ->capture_default_str();
         app.add_option("--voxel-size", o.fusion.voxel_size,
                        "Fusion voxel in metres (0: pixel size)")

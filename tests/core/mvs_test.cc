@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "relume/camera.h"
 #include "relume/mesh.h"
@@ -119,6 +120,7 @@ TEST(MvsTest, FusionKeepsConsistentPointsOnTheSurface) {
   for (size_t i = 0; i < views.size(); ++i) maps.push_back(PatchMatchView(views, i, {}));
   FusionOptions o;
   o.min_consistent = 1;
+  o.min_visible_fraction = 0;  // counted exactly below; the visibility check has its own test
   const FusionResult fused = FuseDepthMaps(views, maps, o);
   ASSERT_GT(fused.points.size(), 2000u);
   const RayScene scene(Sample().truth);
@@ -154,6 +156,67 @@ TEST(MvsTest, FusionKeepsConsistentPointsOnTheSurface) {
   for (const glm::vec3& p : fused.points.positions) above += p.z > mid_z;
   EXPECT_GE(upper.points.size(), above);
   for (const glm::vec3& p : upper.points.positions) EXPECT_GT(p.z, low_z);
+}
+
+// A surface sampled densely, plus a sparse phantom layer 1 cm inside it (what polished metal's
+// mirrored surroundings fuse into): from the sample's 64 views all around, the surface is the
+// front-most in most of the views facing it, the phantom in almost none.
+TEST(MvsTest, VisibilityTellsPointsBehindTheSurfaceFromTheSurface) {
+  const auto& views = Sample().views;
+  const Mesh& truth = Sample().truth;
+  double area = 0;
+  for (size_t f = 0; f < truth.FaceCount(); ++f) {
+    const glm::uvec3 t = truth.faces[f];
+    area += 0.5 * glm::length(glm::cross(truth.positions[t.y] - truth.positions[t.x],
+                                         truth.positions[t.z] - truth.positions[t.x]));
+  }
+  const double spacing = std::sqrt(area / 100000);
+  OrientedPoints surface, phantom;
+  uint64_t state = 1;
+  auto uniform = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return float((state >> 40) * (1.0 / (1ull << 24)));
+  };
+  double carry = 0;
+  for (size_t f = 0; f < truth.FaceCount(); ++f) {
+    const glm::uvec3 t = truth.faces[f];
+    const glm::vec3 a = truth.positions[t.x], b = truth.positions[t.y], c = truth.positions[t.z];
+    carry += 0.5 * glm::length(glm::cross(b - a, c - a)) / (spacing * spacing);
+    for (; carry >= 1; carry -= 1) {
+      float u = uniform(), v = uniform();
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      surface.positions.push_back(a + u * (b - a) + v * (c - a));
+      surface.normals.push_back(truth.FaceNormal(f));
+    }
+  }
+  for (size_t i = 0; i < surface.size(); i += 50) {
+    phantom.positions.push_back(surface.positions[i] - 0.01f * surface.normals[i]);
+    phantom.normals.push_back(surface.normals[i]);
+  }
+  OrientedPoints all = surface;
+  all.positions.insert(all.positions.end(), phantom.positions.begin(), phantom.positions.end());
+  all.normals.insert(all.normals.end(), phantom.normals.begin(), phantom.normals.end());
+  // Fusion's voxel: a pixel's footprint on the object.
+  glm::vec3 lo, hi;
+  ASSERT_TRUE(truth.Bounds(&lo, &hi));
+  const double voxel = glm::length(views[0].Center() - glm::dvec3(0.5f * (lo + hi))) / views[0].fx;
+  const FusionOptions defaults;
+  const std::vector<PointVisibility> seen = CountVisibleViews(
+      views, all, voxel, defaults.visibility_tolerance_voxels * voxel, defaults.max_view_angle_deg);
+  ASSERT_EQ(seen.size(), all.size());
+  auto passes = [&](size_t i) {
+    return seen[i].visible > 0 && seen[i].visible >= defaults.min_visible_fraction * seen[i].facing;
+  };
+  size_t surface_kept = 0, phantom_kept = 0;
+  for (size_t i = 0; i < surface.size(); ++i) {
+    EXPECT_LE(seen[i].visible, seen[i].facing);
+    surface_kept += passes(i);
+  }
+  for (size_t i = surface.size(); i < all.size(); ++i) phantom_kept += passes(i);
+  EXPECT_GT(double(surface_kept) / surface.size(), 0.9);
+  EXPECT_LT(double(phantom_kept) / phantom.size(), 0.1);
+  std::printf("kept %.3f of the surface, %.3f of the phantom\n",
+              double(surface_kept) / surface.size(), double(phantom_kept) / phantom.size());
 }
 
 }  // namespace
