@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "relume/colmap_model.h"
+#include "relume/stray_cameras.h"
 
 namespace relume {
 
@@ -54,6 +55,8 @@ struct ColmapSfmOptions {
   double principal_point_min_coverage = 1.0 / 3.0;
   // Smallest sub-model the mapper keeps; 0 keeps COLMAP's default (10, or 80 % of the photos).
   int min_model_size = 0;
+  // Registered photos whose pose cannot be part of the walk around the object are left out.
+  StrayCameraOptions stray_cameras;
 
   void Check() const;
 };
@@ -62,6 +65,7 @@ struct ColmapSfmResult {
   ColmapModel model;                       // the sub-model with the most registered photos
   std::vector<std::string> registered;     // photos in `model`, sorted
   std::vector<std::string> dropped;        // the other input photos, sorted
+  std::vector<std::string> stray;          // registered, but left out by FindStrayCameras
   int num_models = 0;                      // sub-models COLMAP produced
   std::vector<std::string> camera_groups;  // "lens": one description per group, with its count
   std::string colmap_version;              // e.g. "3.8"

@@ -30,6 +30,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "relume/error.h"
@@ -512,6 +513,7 @@ void ColmapSfmOptions::Check() const {
   }
   if (work_dir.empty()) Fail("colmap: no work folder given");
   if (colmap.empty()) Fail("colmap: empty program name");
+  stray_cameras.Check();
   if (std::find(std::begin(kCameraModels), std::end(kCameraModels), camera_model) ==
       std::end(kCameraModels)) {
     Fail(
@@ -666,6 +668,14 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
       MapAndRefine(colmap, version, o, mapper_inputs, sparse, photos.size());
   result.model = ReadColmapModel(model_dir);
   result.num_models = num_models;
+  result.stray = FindStrayCameras(result.model, o.stray_cameras);
+  if (!result.stray.empty()) {
+    spdlog::warn(
+        "{} photo(s) registered far from the others or facing away from the object, left "
+        "out: {}",
+        result.stray.size(), fmt::join(result.stray, ", "));
+    result.model = WithoutPhotos(result.model, result.stray);
+  }
   std::set<std::string> registered;
   for (const auto& cam : result.model.cameras.cameras) registered.insert(cam.image_name);
   result.registered.assign(registered.begin(), registered.end());

@@ -1,5 +1,6 @@
 // relume_sfm: the cameras of a shoot, imported (relume/datasets JSON, COLMAP model folder,
 // Metashape XML) or computed by running COLMAP. Writes WS/sfm/cameras.json.
+#include <algorithm>
 #include <map>
 #include <unordered_map>
 
@@ -72,7 +73,8 @@ relume::MetricScale ChooseScale(const ScaleOptions& o, const relume::ColmapModel
 // reprojection error of the points it sees (COLMAP keeps one error per point: the mean over
 // its track, so this is the mean of those means).
 relume::Json Registration(const relume::Shoot& shoot, const relume::CameraSet& cameras,
-                          const relume::ColmapModel* model) {
+                          const relume::ColmapModel* model,
+                          const std::vector<std::string>& stray = {}) {
   std::map<std::string, std::pair<int, double>> seen;  // name -> (observations, error sum)
   if (model != nullptr && model->image_ids.size() == model->cameras.cameras.size()) {
     std::unordered_map<uint32_t, std::string> name_of;
@@ -90,6 +92,7 @@ relume::Json Registration(const relume::Shoot& shoot, const relume::CameraSet& c
   relume::Json photos = relume::Json::array();
   for (const std::string& name : shoot.image_names) {
     relume::Json photo = {{"image", name}, {"registered", cameras.Find(name) != nullptr}};
+    if (std::find(stray.begin(), stray.end(), name) != stray.end()) photo["stray"] = true;
     const auto it = seen.find(name);
     if (it != seen.end() && it->second.first > 0) {
       photo["observations"] = it->second.first;
@@ -131,6 +134,7 @@ int main(int argc, char** argv) {
       refine_principal_point = relume::ColmapSfmOptions().refine_principal_point;
   ScaleOptions scale_options;
   int keyframe_every = 0;
+  relume::StrayCameraOptions stray_cameras;
   std::string unreadable = "refuse";
   bool force = false;
   return relume::StageMain(
@@ -163,6 +167,11 @@ int main(int argc, char** argv) {
                "Sequential matching's loop-closing pass against every k-th photo (0 = auto, "
                "-1 = off)")
             ->capture_default_str();
+        app.add_option("--stray-distance", stray_cameras.max_distance_ratio,
+                       "Leave out registered photos farther from the sparse points' centre "
+                       "than this many times the median photo's distance, or facing away "
+                       "from it (0: keep far ones)")
+            ->capture_default_str();
         app.add_option(
                "--unreadable", unreadable,
                "A photo that cannot be read: refuse (stop, naming it) or skip (leave it out)")
@@ -191,6 +200,7 @@ int main(int argc, char** argv) {
                                {"camera_model", camera_model},
                                {"refine_principal_point", refine_principal_point},
                                {"keyframe_every", keyframe_every},
+                               {"stray_distance", stray_cameras.max_distance_ratio},
                                {"unreadable", unreadable},
                                {"scale", scale_options.source},
                                {"camera_distance_m", scale_options.camera_distance_m}};
@@ -223,6 +233,7 @@ int main(int argc, char** argv) {
           options.camera_model = camera_model;
           options.refine_principal_point = refine_principal_point;
           options.keyframe_every = keyframe_every;
+          options.stray_cameras = stray_cameras;
           relume::ColmapSfmResult result;
           try {
             result = relume::RunColmapSfm(options);
@@ -251,9 +262,10 @@ int main(int argc, char** argv) {
           summary["source"] = "colmap";
           summary["colmap_version"] = result.colmap_version;
           summary["dropped"] = result.dropped;
+          summary["stray"] = result.stray;
           summary["camera_groups"] = result.camera_groups;
           summary["scale"] = scale.ToJson();
-          registration = Registration(shoot, cameras, &metric);
+          registration = Registration(shoot, cameras, &metric, result.stray);
         }
         summary["registered"] = cameras.cameras.size();
         summary["photos"] = shoot.image_names.size();
