@@ -68,6 +68,10 @@ struct FitOptions {
   float metal_f0 = 0.95f;
   float metal_f0_sigma = 0.15f;
   float metal_diffuse_sigma = 0.01f;
+  // Texels left with no data (fewer than `min_samples`: the underside, a deep fold) take the
+  // median material of this many nearest fitted texels in 3D (0: they keep the prior, whose
+  // diffuse albedo is the separate stage's estimate: black where no photo saw them).
+  int fill_neighbours = 8;
 
   void Check() const;
 };
@@ -116,6 +120,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
 struct FitSummary {
   size_t texels = 0;
   size_t fitted = 0;  // texels with enough samples
+  size_t filled = 0;  // texels without data that took their nearest fitted texels' material
   double mean_rms_error = 0;
   double seconds = 0;
 };

@@ -14,12 +14,14 @@
 #include "relume/brdf.h"
 #include "relume/error.h"
 #include "relume/stage.h"
+#include "relume/texel_fill.h"
 
 namespace relume {
 
 void FitOptions::Check() const {
   if (max_iterations < 1 || max_iterations > 1000) Fail("--iterations must be in [1, 1000]");
   if (min_samples < 1) Fail("--min-samples must be at least 1");
+  if (fill_neighbours < 0 || fill_neighbours > 64) Fail("--fill-neighbours must be in [0, 64]");
   if (!(min_alpha > 0 && min_alpha < max_alpha && max_alpha <= 1.0f)) {
     Fail("alpha bounds must satisfy 0 < min < max <= 1");
   }
@@ -575,6 +577,7 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
   maps.confidence = Image(res, res, 1);
   size_t fitted = 0;
   double error_sum = 0;
+  std::vector<uint8_t> has_data(atlas.Count());
   for (size_t t = 0; t < atlas.Count(); ++t) {
     const uint32_t texel = atlas.texel_of_index[t];
     const int x = int(texel % res), y = int(texel / res);
@@ -589,10 +592,13 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
       ++fitted;
       error_sum += fit.rms_error;
     }
+    has_data[t] = fit.confidence > 0 ? 1 : 0;
   }
+  const size_t filled = FillFromNearestTexels(atlas, has_data, options.fill_neighbours, &maps);
   if (summary) {
     summary->texels = atlas.Count();
     summary->fitted = fitted;
+    summary->filled = filled;
     summary->mean_rms_error = fitted ? error_sum / double(fitted) : 0.0;
     summary->seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

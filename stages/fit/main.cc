@@ -81,6 +81,10 @@ int main(int argc, char** argv) {
         app.add_option("--metal-max-diffuse", options.metal_max_diffuse,
                        "Metal hypothesis: tried where the fitted diffuse albedo stays below this")
             ->capture_default_str();
+        app.add_option("--fill-neighbours", options.fill_neighbours,
+                       "Texels without data take the median material of this many nearest "
+                       "fitted texels (0: they keep the prior, black where no photo saw them)")
+            ->capture_default_str();
         app.add_flag("--force", force, "Rerun even when up to date");
       },
       [&] {
@@ -109,7 +113,8 @@ int main(int argc, char** argv) {
             {"interreflection_rays", interreflection_rays},
             {"metal_hypothesis", options.metal_hypothesis},
             {"metal_f0", options.metal_f0},
-            {"metal_max_diffuse", options.metal_max_diffuse}};
+            {"metal_max_diffuse", options.metal_max_diffuse},
+            {"fill_neighbours", options.fill_neighbours}};
         relume::StageRun run(ws, "fit", params, {ws / "separate", ws / "mesh", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("fit is up to date; skipping (use --force to rerun)");
@@ -139,6 +144,12 @@ int main(int argc, char** argv) {
             "{} of {} texels fitted in {:.1f} s ({:.0f} texels/s), mean relative RMS {:.3f}",
             summary.fitted, summary.texels, summary.seconds,
             summary.texels / std::max(summary.seconds, 1e-9), summary.mean_rms_error);
+        if (summary.filled > 0) {
+          spdlog::info(
+              "{} texels without data took the material of their {} nearest fitted "
+              "texels (confidence 0)",
+              summary.filled, options.fill_neighbours);
+        }
         const relume::fs::path maps_dir = run.Output() / "maps";
         relume::fs::create_directories(maps_dir);
         relume::WriteImage(maps_dir / "diffuse_albedo.exr", maps.diffuse_albedo, true);
@@ -151,6 +162,7 @@ int main(int argc, char** argv) {
         // for the same inputs (the record's "seconds" has the time).
         run.Commit({{"texels", summary.texels},
                     {"fitted", summary.fitted},
+                    {"filled", summary.filled},
                     {"mean_rms_error", summary.mean_rms_error}});
       });
 }

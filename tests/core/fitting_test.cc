@@ -322,6 +322,7 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
       FitMaterials(atlas, stack, base.photos, kFlash, estimate, FitOptions(), &summary);
   EXPECT_EQ(summary.texels, 64u);
   EXPECT_EQ(summary.fitted, 63u);
+  EXPECT_EQ(summary.filled, 1u);
   ASSERT_EQ(maps.diffuse_albedo.width, 8);
   ASSERT_EQ(maps.ggx_alpha.channels, 1);
   for (size_t t = 0; t < atlas.Count(); ++t) {
@@ -329,8 +330,10 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
     const Material m = maps.At(x, y);
     if (t == 5) {
       EXPECT_EQ(maps.confidence.At(x, y, 0), 0.0f);
-      // An under-sampled texel takes its well-fitted neighbours' values (second pass).
+      // An under-sampled texel takes its well-fitted neighbours' values, its albedo too (not
+      // the separate stage's estimate of 0.5).
       EXPECT_NEAR(m.alpha, truth.alpha, 0.1f * truth.alpha);
+      EXPECT_NEAR(m.diffuse_albedo.x, 0.7f, 0.014f);
       continue;
     }
     EXPECT_NEAR(m.diffuse_albedo.x, 0.7f, 0.014f) << t;
