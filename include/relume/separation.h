@@ -1,6 +1,6 @@
 // The `separate` stage's core (METHOD §1): project every photo onto the texel atlas with
-// Embree visibility, undo the flash's inverse-square falloff, and estimate the diffuse albedo
-// from the samples farthest from the specular peak.
+// Embree visibility (of the camera and of the flash), undo the flash's inverse-square falloff, and
+// estimate the diffuse albedo from the samples farthest from the specular peak.
 #pragma once
 
 #include <algorithm>
@@ -66,6 +66,7 @@ struct SeparationResult {
   SampleStack samples;     // linear radiance per photo that sees each texel
   Image diffuse_estimate;  // RGB at atlas resolution
   size_t photos_used = 0;
+  size_t shadowed_samples = 0;        // seen by the camera in the flash's shadow: left out
   std::vector<std::string> held_out;  // HeldOutPhotos(): no samples from these
 };
 

@@ -1,6 +1,7 @@
 #include "relume/separation.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <mutex>
 
@@ -214,6 +215,7 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
       }
     }
     ++result.photos_used;
+    std::atomic<size_t> shadowed_samples{0};
     std::mutex merge;
     tbb::parallel_for(
         tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
@@ -231,6 +233,12 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
             // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
             const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
             if (!scene.Visible(x, n, photos[p].center)) continue;
+            // In the flash's shadow the pixel records only light bounced off the rest of the
+            // object: no measurement of the flash's reflection, which is all METHOD §1 models.
+            if (!scene.Visible(x, n, photos[p].flash)) {
+              ++shadowed_samples;
+              continue;
+            }
             const bool clipped = NearSaturated(photo, bx, by);
             const glm::vec3 radiance =
                 float(exposure[p]) *
@@ -240,6 +248,7 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
           std::lock_guard<std::mutex> lock(merge);
           pending.insert(pending.end(), local.begin(), local.end());
         });
+    result.shadowed_samples += shadowed_samples;
   }
   progress.Done();
 
@@ -267,6 +276,8 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
   });
   spdlog::info("{} samples from {} photos ({:.1f} per texel)", stack.obs.size(), result.photos_used,
                double(stack.obs.size()) / double(atlas.Count()));
+  spdlog::info("{} samples left out: the camera saw them in the flash's shadow",
+               result.shadowed_samples);
   return result;
 }
 

@@ -49,7 +49,10 @@ int main(int argc, char** argv) {
     relume::WriteJsonFileAtomic(run.Output() / "holdout.json",
                                 {{"holdout_every", options.holdout_every},
                                  {"held_out", result.held_out}});
-    run.Commit({{"texels", result.atlas.Count()}, {"samples", result.samples.obs.size()},
-                {"photos_used", result.photos_used}, {"held_out", result.held_out}});
+    run.Commit({{"texels", result.atlas.Count()},
+                {"samples", result.samples.obs.size()},
+                {"photos_used", result.photos_used},
+                {"shadowed_samples", result.shadowed_samples},
+                {"held_out", result.held_out}});
   });
 }

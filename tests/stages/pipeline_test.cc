@@ -120,6 +120,13 @@ TEST_F(PipelineTest, RunBuildsValidBundle) {
   const Json record = ReadJsonFile(ws / "separate" / "record.json");
   EXPECT_EQ(record["parameters"]["resolution"], 128);
   EXPECT_GT(record["summary"]["texels"].get<int>(), 1000);
+  // The flash, 6 cm below the lens, leaves some of what the camera sees in shadow (under the
+  // brow, beside the nose): those pixels are no measurement of the flash's reflection. A few
+  // percent, not none (no flash visibility test) and not most (a test against the camera).
+  const double samples = record["summary"]["samples"].get<double>();
+  const double shadowed = record["summary"]["shadowed_samples"].get<double>();
+  EXPECT_GT(shadowed, 0.002 * samples) << shadowed << " of " << samples;
+  EXPECT_LT(shadowed, 0.05 * samples) << shadowed << " of " << samples;
   const Json fit = ReadJsonFile(ws / "fit" / "record.json");
   EXPECT_GT(fit["summary"]["fitted"].get<double>(), 0.5 * fit["summary"]["texels"].get<double>());
   // A bundle copied elsewhere stays valid; a tampered one does not validate.
