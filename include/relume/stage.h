@@ -48,7 +48,22 @@ class StageRun {
   std::chrono::steady_clock::time_point start_;
 };
 
-// Restores WS/<stage>/ from an interrupted swap and deletes stale staging folders.
+// WS/.lock: one relume process writes to a workspace at a time, and the lock dies with it.
+// Taking it creates the workspace and recovers it from an interrupted run (RecoverWorkspace);
+// a workspace already locked is an error naming it.
+class WorkspaceLock {
+ public:
+  explicit WorkspaceLock(const fs::path& workspace);
+  ~WorkspaceLock();
+  WorkspaceLock(const WorkspaceLock&) = delete;
+  WorkspaceLock& operator=(const WorkspaceLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// Restores WS/<stage>/ from an interrupted swap and deletes stale staging folders and the
+// temporary files of writes that never finished (another process's; call it under the lock).
 void RecoverWorkspace(const fs::path& workspace);
 
 // Common shape of a stage executable: declare options on `app`, parse, then `run`. Errors

@@ -1,11 +1,13 @@
 #include "relume/stage.h"
 
+#include <fcntl.h>
 #include <sys/file.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include <spdlog/spdlog.h>
@@ -39,25 +41,30 @@ std::string HashInput(const fs::path& input) {
   Fail("{}: input not found", input.string());
 }
 
-// One relume process writes to a workspace at a time; the lock dies with the process.
-int LockWorkspace(const fs::path& workspace) {
-  const fs::path lock = workspace / ".lock";
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) Fail("{}: cannot create the workspace lock (read-only workspace?)", lock.string());
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd);
-    Fail("{}: the workspace is in use by another relume process", workspace.string());
-  }
-  return fd;
-}
-
-int g_lock_fd = -1;
+std::unique_ptr<WorkspaceLock> g_stage_lock;
 
 }  // namespace
+
+WorkspaceLock::WorkspaceLock(const fs::path& workspace) {
+  std::error_code ec;
+  fs::create_directories(workspace, ec);
+  if (ec) Fail("{}: cannot create the workspace: {}", workspace.string(), ec.message());
+  const fs::path lock = workspace / ".lock";
+  fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) Fail("{}: cannot create the workspace lock (read-only workspace?)", lock.string());
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    Fail("{}: the workspace is in use by another relume process", workspace.string());
+  }
+  RecoverWorkspace(workspace);
+}
+
+WorkspaceLock::~WorkspaceLock() { ::close(fd_); }
 
 void RecoverWorkspace(const fs::path& workspace) {
   std::error_code ec;
   if (!fs::is_directory(workspace, ec)) return;
+  const std::string own_temporary = fmt::format(".tmp-{}-", getpid());
   for (const auto& entry : fs::directory_iterator(workspace)) {
     const std::string name = entry.path().filename().string();
     if (name.size() < 2 || name[0] != '.') continue;
@@ -73,6 +80,10 @@ void RecoverWorkspace(const fs::path& workspace) {
       } else {
         fs::remove_all(entry.path(), ec);
       }
+    } else if (name.find(".tmp-") != std::string::npos &&
+               name.find(own_temporary) == std::string::npos) {
+      // A file write (WriteFileAtomic) that a killed process never renamed into place.
+      fs::remove(entry.path(), ec);
     }
   }
 }
@@ -85,11 +96,8 @@ StageRun::StageRun(fs::path workspace, std::string stage, Json parameters,
       start_(std::chrono::steady_clock::now()) {
   // The shoot configuration's values for this stage (relume/config.h) are parameters too.
   if (!ActiveStageConfig().empty()) parameters_["config"] = ActiveStageConfig();
-  std::error_code ec;
-  fs::create_directories(workspace_, ec);
-  if (ec) Fail("{}: cannot create the workspace: {}", workspace_.string(), ec.message());
-  if (g_lock_fd < 0) g_lock_fd = LockWorkspace(workspace_);
-  RecoverWorkspace(workspace_);
+  // Held until the stage exits; taking it recovers the workspace from an interrupted run.
+  if (g_stage_lock == nullptr) g_stage_lock = std::make_unique<WorkspaceLock>(workspace_);
   // Inputs enter the key by content only, in the stage's own order, so moving a shoot or a
   // workspace keeps stages up to date.
   Json key_source = {{"stage", stage_}, {"version", RELUME_VERSION},

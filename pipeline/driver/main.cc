@@ -10,6 +10,7 @@
 #include "relume/bundle.h"
 #include "relume/error.h"
 #include "relume/files.h"
+#include "relume/stage.h"
 #include "shoot_config.h"
 #include "stage_graph.h"
 
@@ -29,17 +30,23 @@ relume::Json Overrides(const relume::RunOptions& o) {
 
 int RunPipeline(relume::RunOptions options) {
   options.Check();
-  const relume::Json options_of =
-      relume::StageOptions(relume::ExecutableDir(), options.workspace / ".stage-options.json");
-  relume::Json config =
-      relume::ResolveShootConfig(options.shoot, options.config, Overrides(options), options_of);
-  relume::Json& lights = config["relight"]["lights"];
-  if (lights.get<std::string>().empty() && relume::fs::exists(options.shoot / "lights.json")) {
-    lights = relume::fs::absolute(options.shoot / "lights.json").lexically_normal().string();
+  {
+    // The driver's own files are written under the workspace lock, which each stage then
+    // takes in turn: a second run on the same workspace stops here, and a run killed while
+    // writing leaves nothing the next one keeps.
+    const relume::WorkspaceLock lock(options.workspace);
+    const relume::Json options_of =
+        relume::StageOptions(relume::ExecutableDir(), options.workspace / ".stage-options.json");
+    relume::Json config =
+        relume::ResolveShootConfig(options.shoot, options.config, Overrides(options), options_of);
+    relume::Json& lights = config["relight"]["lights"];
+    if (lights.get<std::string>().empty() && relume::fs::exists(options.shoot / "lights.json")) {
+      lights = relume::fs::absolute(options.shoot / "lights.json").lexically_normal().string();
+    }
+    options.lights = lights.get<std::string>();
+    spdlog::info("configuration: {}",
+                 relume::WriteResolvedConfig(options.workspace, config, options_of).string());
   }
-  options.lights = lights.get<std::string>();
-  spdlog::info("configuration: {}",
-               relume::WriteResolvedConfig(options.workspace, config, options_of).string());
   const auto& names = relume::StageNames();
   size_t first = 0, last = names.size() - 1;
   auto index = [&](const std::string& name) {
