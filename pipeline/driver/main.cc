@@ -28,6 +28,38 @@ relume::Json Overrides(const relume::RunOptions& o) {
   return overrides;
 }
 
+// Arguments relume run does not know. A stage's own option (--pixel-samples) is the usual
+// one: the message says which stage has it and how to set it in the shoot's configuration.
+std::string ExplainStrayArguments(const std::vector<std::string>& stray) {
+  const relume::Json options_of = relume::StageOptions(relume::ExecutableDir());
+  std::string text = "relume run: not an option of relume run:";
+  for (const std::string& arg : stray) text += " " + arg;
+  for (size_t i = 0; i < stray.size(); ++i) {
+    if (stray[i].rfind("--", 0) != 0) continue;
+    const std::string flag = stray[i].substr(2);
+    const std::string name = flag.substr(0, flag.find('='));
+    std::string value = flag.find('=') != std::string::npos ? flag.substr(flag.find('=') + 1)
+                        : i + 1 < stray.size() && stray[i + 1].rfind("--", 0) != 0 ? stray[i + 1]
+                                                                                   : "";
+    for (const auto& [stage, options] : options_of.items()) {
+      for (const relume::Json& option : options) {
+        if (option.at("name") != name) continue;
+        const std::string type = option.at("type");
+        if (type == "bool" && value.empty()) value = "true";
+        if (type == "string" || type == "path") value = "\"" + value + "\"";
+        if (option.at("list")) value = "[" + value + "]";
+        text += fmt::format(
+            "\n--{} is an option of the {} stage: set it in SHOOT/relume.toml, or in a file "
+            "given with --config, as\n  [{}]\n  {} = {}",
+            name, stage, stage, name, value.empty() ? "..." : value);
+      }
+    }
+  }
+  return text +
+         "\n(relume config --defaults lists every stage's options; relume run --help "
+         "relume run's own)";
+}
+
 int RunPipeline(relume::RunOptions options) {
   options.Check();
   {
@@ -152,6 +184,7 @@ int main(int argc, char** argv) {
   run->add_option("--lights", options.lights, "Light JSON for relight (default SHOOT/lights.json)");
   run->add_option("--method", options.method, "relight method: ibr (default) or fitted");
   run->add_option("--threads", options.threads, "Worker threads per stage (0: all cores)");
+  run->allow_extras();  // explained below, with the stage each belongs to
   bool defaults = false;
   std::string config_shoot, config_file;
   CLI::App* config = app.add_subcommand(
@@ -173,6 +206,10 @@ int main(int argc, char** argv) {
   }
   try {
     if (run->parsed()) {
+      if (!run->remaining().empty()) {
+        spdlog::error("{}", ExplainStrayArguments(run->remaining()));
+        return 2;
+      }
       options.shoot = shoot;
       options.workspace = workspace;
       return RunPipeline(options);

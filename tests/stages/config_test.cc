@@ -49,6 +49,22 @@ TEST(Config, DefaultsComeFromEveryStageAndReadBack) {
   EXPECT_EQ(ReadTomlFile(dir / "back.toml"), ReadTomlFile(dir / "defaults.toml"));
 }
 
+TEST(Config, AStageOptionOnRelumeRunSaysWhereItGoes) {
+  const fs::path dir = testing::TempDir("config_stray");
+  const fs::path ws = dir / "ws";
+  const Result r = Exec("relume",
+                        {"run", (testing::SampleShoot() / "shoot").string(), "-w", ws.string(),
+                         "--pixel-samples", "4", "--iterations=20", "--no-such-thing"},
+                        dir);
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_TRUE(Contains(r.output, "--pixel-samples 4 --iterations=20 --no-such-thing")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "the relight stage")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "  [relight]\n  pixel-samples = 4\n")) << r.output;
+  EXPECT_TRUE(Contains(r.output, "  [fit]\n  iterations = 20\n")) << r.output;
+  EXPECT_FALSE(fs::exists(ws)) << "nothing is run or written";
+  fs::remove_all(dir);
+}
+
 TEST(Config, BadFilesAreRefusedNamingFileAndKey) {
   const fs::path dir = testing::TempDir("config_bad");
   const fs::path shoot = testing::CopyShoot(dir / "shoot", 16, 16);
