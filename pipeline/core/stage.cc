@@ -3,9 +3,11 @@
 #include <fcntl.h>
 #include <sys/file.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -22,18 +24,48 @@ namespace {
 
 constexpr const char* kRecordName = "record.json";
 
-// An earlier stage's output folder is represented by its record's key and output checksums
-// (not its timing), so rerunning it with identical results leaves later stages up to date.
+// A file's size, modification and change times (ns): the cheap test of whether it is still
+// the file a record hashed. Renaming the folder keeps them; an edit, a copy or a restored
+// modification time does not (the change time follows every write).
+Json FileStamp(const fs::path& file) {
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) return nullptr;
+  auto ns = [](const timespec& t) { return int64_t(t.tv_sec) * 1000000000 + t.tv_nsec; };
+  return Json::array({int64_t(st.st_size), ns(st.st_mtim), ns(st.st_ctim)});
+}
+
+// The checksum of a stage output `name` in `dir` now: the record's while the file's stamp is the
+// recorded one, else hashed anew ("" for a missing file).
+std::string CurrentOutputHash(const fs::path& dir, const std::string& name, const Json& record) {
+  const fs::path file = dir / name;
+  const Json stamp = FileStamp(file);
+  if (stamp.is_null()) return "";
+  const Json& stamps = record.contains("output_stamps") ? record["output_stamps"] : Json();
+  if (stamps.is_object() && stamps.contains(name) && stamps[name] == stamp) {
+    return record["outputs"][name].get<std::string>();
+  }
+  return Sha256File(file);
+}
+
+// An earlier stage's output folder is represented by its record's key and its outputs' current
+// checksums (not its timing), so rerunning it with identical results leaves later stages up to
+// date, and an output edited by hand since makes them rerun with the edit.
 std::string HashInput(const fs::path& input) {
   std::error_code ec;
   if (fs::is_directory(input, ec)) {
     const fs::path record = input / kRecordName;
     if (fs::exists(record)) {
       const Json json = ReadJsonFile(record);
-      if (!json.is_object() || !json.contains("key") || !json.contains("outputs")) {
+      if (!json.is_object() || !json.contains("key") || !json.contains("outputs") ||
+          !json["outputs"].is_object()) {
         Fail("{}: not a stage record (rerun that stage)", record.string());
       }
-      return Sha256Hex(json["key"].dump() + json["outputs"].dump());
+      Json outputs = Json::object();
+      for (const auto& [name, hash] : json["outputs"].items()) {
+        if (!hash.is_string()) Fail("{}: not a stage record (rerun that stage)", record.string());
+        outputs[name] = CurrentOutputHash(input, name, json);
+      }
+      return Sha256Hex(json["key"].dump() + outputs.dump());
     }
     return Sha256Tree(input);
   }
@@ -130,7 +162,7 @@ bool StageRun::UpToDate() const {
     if (json.value("key", "") != key_) return false;
     // The outputs must still be what the record says (nobody edited or truncated them).
     for (const auto& [name, hash] : json.at("outputs").items()) {
-      if (!fs::exists(FinalDir() / name) || Sha256File(FinalDir() / name) != hash) return false;
+      if (CurrentOutputHash(FinalDir(), name, json) != hash) return false;
     }
     return true;
   } catch (const std::exception&) {
@@ -145,15 +177,23 @@ void StageRun::Commit(const Json& summary) {
     if (entry.is_regular_file()) files.push_back(entry.path());
   }
   std::sort(files.begin(), files.end());
+  Json stamps = Json::object();
   for (const fs::path& file : files) {
-    outputs[fs::relative(file, staging_).generic_string()] = Sha256File(file);
+    const std::string name = fs::relative(file, staging_).generic_string();
+    outputs[name] = Sha256File(file);
+    stamps[name] = FileStamp(file);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  Json record = {{"stage", stage_},          {"relume_version", RELUME_VERSION},
-                 {"key", key_},              {"parameters", parameters_},
-                 {"inputs", input_hashes_},  {"outputs", outputs},
-                 {"seconds", seconds},       {"peak_memory_mib", PeakMemoryMiB()},
+  Json record = {{"stage", stage_},
+                 {"relume_version", RELUME_VERSION},
+                 {"key", key_},
+                 {"parameters", parameters_},
+                 {"inputs", input_hashes_},
+                 {"outputs", outputs},
+                 {"output_stamps", stamps},
+                 {"seconds", seconds},
+                 {"peak_memory_mib", PeakMemoryMiB()},
                  {"summary", summary}};
   WriteJsonFileAtomic(staging_ / kRecordName, record);
 

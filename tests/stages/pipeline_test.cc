@@ -18,6 +18,7 @@
 
 #include "relume/bundle.h"
 #include "relume/files.h"
+#include "relume/image.h"
 #include "relume/json_io.h"
 #include "stage_runner.h"
 #include "test_paths.h"
@@ -212,6 +213,39 @@ TEST_F(PipelineTest, DeletedOutputRerunsItsStage) {
   ASSERT_EQ(r2.status, 0) << r2.output;
   EXPECT_FALSE(Skipped(r2, "separate"));
   EXPECT_EQ(Rerun(before2, RecordTimes(ws)).front(), "separate");
+}
+
+TEST_F(PipelineTest, EditedOutputReachesTheStagesAfterIt) {
+  const fs::path ws = CopyOfBase(dir_);
+  const fs::path albedo = ws / "fit" / "maps" / "diffuse_albedo.exr";
+  Image edited = ReadImage(albedo, true);
+  for (float& v : edited.pixels) v *= 0.5f;
+  WriteImage(albedo, edited, true);
+  // bake alone: its input changed, so it bakes the edited map.
+  const Result r = RelumeRun(ws, {"--only", "bake"}, /*to_bake=*/false);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(Skipped(r, "bundle")) << r.output;
+  EXPECT_EQ(Sha256File(ws / "bundle" / "maps" / "diffuse_albedo.exr"), Sha256File(albedo));
+  // The whole run: fit's own output is not what fit made, so fit reruns and replaces it.
+  const auto before = RecordTimes(ws);
+  const Result all = RelumeRun(ws);
+  ASSERT_EQ(all.status, 0) << all.output;
+  EXPECT_TRUE(Skipped(all, "separate")) << all.output;
+  EXPECT_EQ(Rerun(before, RecordTimes(ws)), (std::vector<std::string>{"fit", "bundle"}));
+  const fs::path base = BaseWorkspace();
+  EXPECT_EQ(Sha256File(albedo), Sha256File(base / "fit" / "maps" / "diffuse_albedo.exr"));
+  EXPECT_EQ(Sha256File(ws / "bundle" / "manifest.json"),
+            Sha256File(base / "bundle" / "manifest.json"));
+  // Now through the file stamps fit's new record holds: untouched, nothing reruns; edited
+  // again, bake alone notices.
+  const Result again = RelumeRun(ws);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_TRUE(Skipped(again, "fit") && Skipped(again, "bundle")) << again.output;
+  WriteImage(albedo, edited, true);
+  const Result rebake = RelumeRun(ws, {"--only", "bake"}, /*to_bake=*/false);
+  ASSERT_EQ(rebake.status, 0) << rebake.output;
+  EXPECT_FALSE(Skipped(rebake, "bundle")) << rebake.output;
+  EXPECT_EQ(Sha256File(ws / "bundle" / "maps" / "diffuse_albedo.exr"), Sha256File(albedo));
 }
 
 // A trimmed truth folder: eval view0 only, flash and key lights only.
