@@ -38,20 +38,21 @@ std::string ExplainStrayArguments(const std::vector<std::string>& stray) {
     if (stray[i].rfind("--", 0) != 0) continue;
     const std::string flag = stray[i].substr(2);
     const std::string name = flag.substr(0, flag.find('='));
-    std::string value = flag.find('=') != std::string::npos ? flag.substr(flag.find('=') + 1)
-                        : i + 1 < stray.size() && stray[i + 1].rfind("--", 0) != 0 ? stray[i + 1]
-                                                                                   : "";
+    const std::string value = flag.find('=') != std::string::npos ? flag.substr(flag.find('=') + 1)
+                              : i + 1 < stray.size() && stray[i + 1].rfind("--", 0) != 0
+                                  ? stray[i + 1]
+                                  : "";
     for (const auto& [stage, options] : options_of.items()) {
       for (const relume::Json& option : options) {
         if (option.at("name") != name) continue;
         const std::string type = option.at("type");
-        if (type == "bool" && value.empty()) value = "true";
-        if (type == "string" || type == "path") value = "\"" + value + "\"";
-        if (option.at("list")) value = "[" + value + "]";
+        std::string shown = value.empty() ? (type == "bool" ? "true" : "...") : value;
+        if (!value.empty() && (type == "string" || type == "path")) shown = "\"" + value + "\"";
+        if (!value.empty() && option.at("list")) shown = "[" + shown + "]";
         text += fmt::format(
             "\n--{} is an option of the {} stage: set it in SHOOT/relume.toml, or in a file "
             "given with --config, as\n  [{}]\n  {} = {}",
-            name, stage, stage, name, value.empty() ? "..." : value);
+            name, stage, stage, name, shown);
       }
     }
   }
