@@ -37,11 +37,14 @@ std::string ExplainStrayArguments(const std::vector<std::string>& stray) {
   for (size_t i = 0; i < stray.size(); ++i) {
     if (stray[i].rfind("--", 0) != 0) continue;
     const std::string flag = stray[i].substr(2);
-    const std::string name = flag.substr(0, flag.find('='));
-    const std::string value = flag.find('=') != std::string::npos ? flag.substr(flag.find('=') + 1)
-                              : i + 1 < stray.size() && stray[i + 1].rfind("--", 0) != 0
-                                  ? stray[i + 1]
-                                  : "";
+    const size_t equals = flag.find('=');
+    const std::string name = flag.substr(0, equals);
+    std::string value;  // --name=value, or --name value
+    if (equals != std::string::npos) {
+      value = flag.substr(equals + 1);
+    } else if (i + 1 < stray.size() && stray[i + 1].rfind("--", 0) != 0) {
+      value = stray[i + 1];
+    }
     for (const auto& [stage, options] : options_of.items()) {
       for (const relume::Json& option : options) {
         if (option.at("name") != name) continue;
