@@ -17,10 +17,17 @@ struct StrayCameraOptions {
   double max_distance_ratio = 10;
   // A camera whose optical axis points more than this far from the points' centre is a stray.
   double max_axis_angle_deg = 90;
+  // A photo turned more than this from both of its neighbours in the shooting order, while
+  // they agree within half of it, is a stray (0: no sequence test). A photographer walking
+  // round turns the camera a few degrees between shots (the Rodin's Metashape poses: median
+  // 6.7°, at most 67°); a wrongly registered photo is often flipped (the Rodin's: 177°).
+  // Applied only to a shoot whose name order is a walk: median step below a quarter of this.
+  double max_sequence_turn_deg = 120;
   void Check() const;
 };
 
-// The image names of the model's stray cameras, in the model's order. A model with fewer
+// The image names of the model's stray cameras, in the model's order. The shooting order is
+// the image names' (runs of digits compared as numbers: IMG_9 before IMG_10). A model with fewer
 // than 3 cameras or no points has none.
 std::vector<std::string> FindStrayCameras(const ColmapModel& model,
                                           const StrayCameraOptions& options);

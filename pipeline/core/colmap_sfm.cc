@@ -671,8 +671,8 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   result.stray = FindStrayCameras(result.model, o.stray_cameras);
   if (!result.stray.empty()) {
     spdlog::warn(
-        "{} photo(s) registered far from the others or facing away from the object, left "
-        "out: {}",
+        "{} photo(s) registered far from the others, facing away from the object or turned "
+        "round against the photos shot before and after, left out: {}",
         result.stray.size(), fmt::join(result.stray, ", "));
     result.model = WithoutPhotos(result.model, result.stray);
   }

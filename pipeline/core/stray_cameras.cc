@@ -1,6 +1,9 @@
 #include "relume/stray_cameras.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <numeric>
 #include <set>
 #include <unordered_set>
 #include <utility>
@@ -9,6 +12,69 @@
 #include "relume/statistics.h"
 
 namespace relume {
+namespace {
+
+// Image names in shooting order: runs of digits compare as numbers, so IMG_9 comes before
+// IMG_10 whether or not the camera pads its counter.
+bool NaturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (std::isdigit(static_cast<unsigned char>(a[i])) &&
+        std::isdigit(static_cast<unsigned char>(b[j]))) {
+      size_t ie = i, je = j;
+      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
+      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
+      const std::string da = a.substr(i, ie - i), db = b.substr(j, je - j);
+      const size_t za = da.find_first_not_of('0'), zb = db.find_first_not_of('0');
+      const std::string na = za == std::string::npos ? "" : da.substr(za);
+      const std::string nb = zb == std::string::npos ? "" : db.substr(zb);
+      if (na.size() != nb.size()) return na.size() < nb.size();
+      if (na != nb) return na < nb;
+      i = ie;
+      j = je;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i;
+      ++j;
+    }
+  }
+  return a.size() - i < b.size() - j || (a.size() - i == b.size() - j && a < b);
+}
+
+// The angle of the rotation that takes one camera's orientation to the other's, in degrees.
+double TurnDeg(const Camera& a, const Camera& b) {
+  const glm::dmat3 relative = a.R * glm::transpose(b.R);
+  const double trace = relative[0][0] + relative[1][1] + relative[2][2];
+  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
+}
+
+// Photos turned far from both neighbours in the shooting order, while those agree: one bad
+// registration in a walk round the object. Nothing when the order is not a walk.
+std::set<size_t> SequenceOutliers(const std::vector<Camera>& cameras, double max_turn_deg) {
+  if (max_turn_deg <= 0 || cameras.size() < 5) return {};
+  std::vector<size_t> order(cameras.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return NaturalLess(cameras[a].image_name, cameras[b].image_name);
+  });
+  std::vector<double> steps;
+  for (size_t k = 0; k + 1 < order.size(); ++k) {
+    steps.push_back(TurnDeg(cameras[order[k]], cameras[order[k + 1]]));
+  }
+  if (Median(steps) > max_turn_deg / 4) return {};
+  std::set<size_t> outliers;
+  for (size_t k = 1; k + 1 < order.size(); ++k) {
+    const Camera& before = cameras[order[k - 1]];
+    const Camera& after = cameras[order[k + 1]];
+    if (steps[k - 1] > max_turn_deg && steps[k] > max_turn_deg &&
+        TurnDeg(before, after) <= max_turn_deg / 2) {
+      outliers.insert(order[k]);
+    }
+  }
+  return outliers;
+}
+
+}  // namespace
 
 void StrayCameraOptions::Check() const {
   if (!(max_distance_ratio == 0 || max_distance_ratio > 1)) {
@@ -17,6 +83,10 @@ void StrayCameraOptions::Check() const {
   }
   if (!(max_axis_angle_deg > 0 && max_axis_angle_deg <= 180)) {
     Fail("stray cameras: the axis angle must be in (0, 180] degrees, not {}", max_axis_angle_deg);
+  }
+  if (!(max_sequence_turn_deg >= 0 && max_sequence_turn_deg <= 180)) {
+    Fail("stray cameras: the sequence turn must be 0 (off) or in (0, 180] degrees, not {}",
+         max_sequence_turn_deg);
   }
 }
 
@@ -42,6 +112,7 @@ std::vector<std::string> FindStrayCameras(const ColmapModel& model,
   for (const Camera& c : cameras) distances.push_back(glm::length(c.Center() - centre));
   const double typical = Median(distances);
   const double cos_max = std::cos(options.max_axis_angle_deg * M_PI / 180);
+  const std::set<size_t> turned = SequenceOutliers(cameras, options.max_sequence_turn_deg);
   std::vector<std::string> strays;
   for (size_t i = 0; i < cameras.size(); ++i) {
     const bool far =
@@ -49,7 +120,7 @@ std::vector<std::string> FindStrayCameras(const ColmapModel& model,
     const glm::dvec3 to_centre = centre - cameras[i].Center();
     const bool away = glm::length(to_centre) > 0 &&
                       glm::dot(cameras[i].Forward(), glm::normalize(to_centre)) < cos_max;
-    if (far || away) strays.push_back(cameras[i].image_name);
+    if (far || away || turned.count(i) != 0) strays.push_back(cameras[i].image_name);
   }
   return strays;
 }

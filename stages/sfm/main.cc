@@ -172,6 +172,10 @@ int main(int argc, char** argv) {
                        "than this many times the median photo's distance, or facing away "
                        "from it (0: keep far ones)")
             ->capture_default_str();
+        app.add_option("--stray-turn", stray_cameras.max_sequence_turn_deg,
+                       "Leave out a registered photo turned more than this many degrees from "
+                       "both its neighbours in name order, while they agree (0: off)")
+            ->capture_default_str();
         app.add_option(
                "--unreadable", unreadable,
                "A photo that cannot be read: refuse (stop, naming it) or skip (leave it out)")
@@ -190,6 +194,7 @@ int main(int argc, char** argv) {
       },
       [&] {
         scale_options.Check();
+        stray_cameras.Check();
         const relume::Shoot shoot = relume::LoadShoot(shoot_dir);
         std::vector<relume::fs::path> inputs = {shoot.images_dir, shoot.root / "shoot.json"};
         if (!import_cameras.empty()) inputs.push_back(import_cameras);
@@ -201,6 +206,7 @@ int main(int argc, char** argv) {
                                {"refine_principal_point", refine_principal_point},
                                {"keyframe_every", keyframe_every},
                                {"stray_distance", stray_cameras.max_distance_ratio},
+                               {"stray_turn", stray_cameras.max_sequence_turn_deg},
                                {"unreadable", unreadable},
                                {"scale", scale_options.source},
                                {"camera_distance_m", scale_options.camera_distance_m}};

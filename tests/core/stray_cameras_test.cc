@@ -85,6 +85,50 @@ TEST(StrayCameras, FarAwayAndFacingAwayPhotosAreFound) {
   EXPECT_TRUE(FindStrayCameras(kept, StrayCameraOptions{}).empty());
 }
 
+// The camera turned about its own optical axis by `degrees` (a roll: it still faces the same
+// way, so only its neighbours in the sequence can tell).
+Camera Rolled(Camera c, double degrees) {
+  const double a = degrees * M_PI / 180;
+  // Column-major: a rotation about the camera's z axis, applied in camera coordinates.
+  const glm::dmat3 roll(std::cos(a), std::sin(a), 0, -std::sin(a), std::cos(a), 0, 0, 0, 1);
+  const glm::dvec3 centre = c.Center();
+  c.R = roll * c.R;
+  c.t = -c.R * centre;
+  return c;
+}
+
+TEST(StrayCameras, APhotoFlippedAgainstItsNeighboursInTheWalkIsFound) {
+  ColmapModel model = Ring();
+  // ring7 registered upside down in place: facing the object, at the ring's distance. The
+  // names are not padded (ring7 before ring10 only in natural order).
+  model.cameras.cameras[7] = Rolled(model.cameras.cameras[7], 180);
+  EXPECT_EQ(FindStrayCameras(model, StrayCameraOptions{}), (std::vector<std::string>{"ring7.jpg"}));
+  StrayCameraOptions off;
+  off.max_sequence_turn_deg = 0;
+  EXPECT_TRUE(FindStrayCameras(model, off).empty());
+  // Two in a row flipped agree with each other: one neighbour each is no evidence.
+  model.cameras.cameras[8] = Rolled(model.cameras.cameras[8], 180);
+  EXPECT_TRUE(FindStrayCameras(model, StrayCameraOptions{}).empty());
+}
+
+TEST(StrayCameras, PortraitShotsAndAShuffledShootAreNotStrays) {
+  ColmapModel portrait = Ring();
+  // Every fifth photo shot in portrait: 90° from its neighbours, a photographer's choice.
+  for (size_t i = 0; i < portrait.cameras.cameras.size(); i += 5) {
+    portrait.cameras.cameras[i] = Rolled(portrait.cameras.cameras[i], 90);
+  }
+  EXPECT_TRUE(FindStrayCameras(portrait, StrayCameraOptions{}).empty());
+
+  // Names that say nothing of the order (a shoot renamed at random): the walk's steps are
+  // large, so the test does not apply, even to a flipped photo.
+  ColmapModel shuffled = Ring();
+  for (size_t i = 0; i < shuffled.cameras.cameras.size(); ++i) {
+    shuffled.cameras.cameras[i].image_name = "photo" + std::to_string((i * 7) % 20) + ".jpg";
+  }
+  shuffled.cameras.cameras[4] = Rolled(shuffled.cameras.cameras[4], 180);
+  EXPECT_TRUE(FindStrayCameras(shuffled, StrayCameraOptions{}).empty());
+}
+
 TEST(StrayCameras, OptionsAreChecked) {
   StrayCameraOptions o;
   o.max_distance_ratio = 0.5;
@@ -92,6 +136,11 @@ TEST(StrayCameras, OptionsAreChecked) {
   o.max_distance_ratio = 5;
   o.max_axis_angle_deg = 0;
   EXPECT_THROW(o.Check(), Error);
+  o.max_axis_angle_deg = 90;
+  o.max_sequence_turn_deg = 200;
+  EXPECT_THROW(o.Check(), Error);
+  o.max_sequence_turn_deg = 0;
+  EXPECT_NO_THROW(o.Check());
 }
 
 }  // namespace
