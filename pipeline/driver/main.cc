@@ -2,7 +2,9 @@
 // own executable that skips itself when up to date; `relume evaluate|relight|validate|<stage>`
 // reach the other tools.
 #include <algorithm>
+#include <exception>
 #include <iostream>
+#include <new>
 
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
@@ -222,6 +224,10 @@ int main(int argc, char** argv) {
     return Validate(bundle);
   } catch (const relume::Error& e) {
     spdlog::error("{}", e.what());
-    return 1;
+  } catch (const std::bad_alloc&) {
+    spdlog::error("relume: out of memory");
+  } catch (const std::exception& e) {
+    spdlog::error("relume: unexpected error: {}", e.what());
   }
+  return 1;
 }
