@@ -52,8 +52,9 @@ std::string ExplainStrayArguments(const std::vector<std::string>& stray) {
         if (option.at("name") != name) continue;
         const std::string type = option.at("type");
         std::string shown = value.empty() ? (type == "bool" ? "true" : "...") : value;
-        if (!value.empty() && (type == "string" || type == "path")) shown = "\"" + value + "\"";
-        if (!value.empty() && option.at("list")) shown = "[" + shown + "]";
+        if (!value.empty() && (type == "string" || type == "path"))
+          shown = fmt::format("\"{}\"", value);
+        if (!value.empty() && option.at("list")) shown = fmt::format("[{}]", shown);
         text += fmt::format(
             "\n--{} is an option of the {} stage: set it in SHOOT/relume.toml, or in a file "
             "given with --config, as\n  [{}]\n  {} = {}",
@@ -146,9 +147,7 @@ int Validate(const std::string& bundle) {
   return problems.empty() ? 0 : 1;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Driver(int argc, char** argv) {
   spdlog::set_pattern("[%H:%M:%S] %^%l%$ %v");
   // Tools that are stage executables of their own: forward the arguments untouched.
   const std::vector<std::string> tools = {"evaluate", "evaluate-cameras", "evaluate-geometry",
@@ -156,15 +155,10 @@ int main(int argc, char** argv) {
                                           "mesh",     "separate",         "fit",
                                           "bake",     "export",           "benchmark-render"};
   if (argc >= 2 && std::find(tools.begin(), tools.end(), argv[1]) != tools.end()) {
-    try {
-      std::vector<std::string> args(argv + 2, argv + argc);
-      std::string program = std::string("relume_") + argv[1];
-      std::replace(program.begin(), program.end(), '-', '_');  // evaluate-cameras
-      return relume::RunProgram(relume::ExecutableDir() / program, args);
-    } catch (const relume::Error& e) {
-      spdlog::error("{}", e.what());
-      return 1;
-    }
+    std::vector<std::string> args(argv + 2, argv + argc);
+    std::string program = std::string("relume_") + argv[1];
+    std::replace(program.begin(), program.end(), '-', '_');  // evaluate-cameras
+    return relume::RunProgram(relume::ExecutableDir() / program, args);
   }
   CLI::App app{"relume: relightable objects from camera-mounted-flash photo shoots"};
   app.set_version_flag("--version", RELUME_VERSION);
@@ -210,18 +204,25 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
-  try {
-    if (run->parsed()) {
-      if (!run->remaining().empty()) {
-        spdlog::error("{}", ExplainStrayArguments(run->remaining()));
-        return 2;
-      }
-      options.shoot = shoot;
-      options.workspace = workspace;
-      return RunPipeline(options);
+  if (run->parsed()) {
+    if (!run->remaining().empty()) {
+      spdlog::error("{}", ExplainStrayArguments(run->remaining()));
+      return 2;
     }
-    if (config->parsed()) return PrintConfig(defaults, config_shoot, config_file);
-    return Validate(bundle);
+    options.shoot = shoot;
+    options.workspace = workspace;
+    return RunPipeline(options);
+  }
+  if (config->parsed()) return PrintConfig(defaults, config_shoot, config_file);
+  return Validate(bundle);
+}
+
+}  // namespace
+
+// Every error ends in one line and exit code 1, whatever threw it.
+int main(int argc, char** argv) {
+  try {
+    return Driver(argc, argv);
   } catch (const relume::Error& e) {
     spdlog::error("{}", e.what());
   } catch (const std::bad_alloc&) {
