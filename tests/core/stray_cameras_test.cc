@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
+#include "relume/camera.h"
 #include "relume/error.h"
+#include "relume/mesh.h"
 #include "relume/stray_cameras.h"
+#include "test_paths.h"
 
 namespace relume {
 namespace {
@@ -127,6 +131,28 @@ TEST(StrayCameras, PortraitShotsAndAShuffledShootAreNotStrays) {
   }
   shuffled.cameras.cameras[4] = Rolled(shuffled.cameras.cameras[4], 180);
   EXPECT_TRUE(FindStrayCameras(shuffled, StrayCameraOptions{}).empty());
+}
+
+// The sample shoot's true cameras (64 photos round suzanne, about 26° between consecutive
+// names, neighbours of a photo up to 65° apart), with points on its true mesh: a real walk.
+TEST(StrayCameras, TheSampleShootsTrueCamerasHaveNone) {
+  const std::filesystem::path truth = relume::testing::SampleShoot() / "truth";
+  ColmapModel model;
+  model.cameras = ReadCamerasJson(truth / "cameras.json");
+  ASSERT_EQ(model.cameras.cameras.size(), 64u);
+  const Mesh mesh = ReadMesh(truth / "mesh.obj");
+  for (size_t i = 0; i < mesh.positions.size(); i += 25) {
+    SparsePoint p;
+    p.position = glm::dvec3(mesh.positions[i]);
+    model.points.push_back(p);
+  }
+  EXPECT_TRUE(FindStrayCameras(model, StrayCameraOptions{}).empty());
+  // The walk is one the turn test applies to: IMG_0014 flipped in place is found.
+  Camera& flipped = model.cameras.cameras[13];
+  ASSERT_EQ(flipped.image_name, "IMG_0014.jpg");
+  flipped = Rolled(flipped, 180);
+  EXPECT_EQ(FindStrayCameras(model, StrayCameraOptions{}),
+            (std::vector<std::string>{"IMG_0014.jpg"}));
 }
 
 TEST(StrayCameras, OptionsAreChecked) {
