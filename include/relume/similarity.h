@@ -21,6 +21,10 @@ struct Similarity {
   glm::dvec3 Apply(const glm::dvec3& x) const { return scale * (rotation * x) + translation; }
 };
 
+// The angle in degrees of the rotation between two world -> camera rotations (a·bᵀ): the
+// rotation error of one pose against another.
+double RotationAngleDeg(const glm::dmat3& a, const glm::dmat3& b);
+
 // The least-squares similarity taking `from[i]` onto `to[i]` (Umeyama 1991, with the
 // reflection guard). Needs at least three points that are not all on one line.
 Similarity EstimateSimilarity(const std::vector<glm::dvec3>& from,

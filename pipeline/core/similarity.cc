@@ -10,15 +10,12 @@
 #include "relume/statistics.h"
 
 namespace relume {
-namespace {
 
 double RotationAngleDeg(const glm::dmat3& a, const glm::dmat3& b) {
   const glm::dmat3 d = a * glm::transpose(b);
   const double c = std::clamp((d[0][0] + d[1][1] + d[2][2] - 1.0) / 2.0, -1.0, 1.0);
   return std::acos(c) * 180.0 / M_PI;
 }
-
-}  // namespace
 
 Similarity EstimateSimilarity(const std::vector<glm::dvec3>& from,
                               const std::vector<glm::dvec3>& to) {

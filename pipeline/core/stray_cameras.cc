@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "relume/error.h"
+#include "relume/similarity.h"
 #include "relume/statistics.h"
 
 namespace relume {
@@ -41,13 +42,6 @@ bool NaturalLess(const std::string& a, const std::string& b) {
   return a.size() - i < b.size() - j || (a.size() - i == b.size() - j && a < b);
 }
 
-// The angle of the rotation that takes one camera's orientation to the other's, in degrees.
-double TurnDeg(const Camera& a, const Camera& b) {
-  const glm::dmat3 relative = a.R * glm::transpose(b.R);
-  const double trace = relative[0][0] + relative[1][1] + relative[2][2];
-  return std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI;
-}
-
 // Photos turned far from both neighbours in the shooting order, while those agree: one bad
 // registration in a walk round the object. Nothing when the order is not a walk.
 std::set<size_t> SequenceOutliers(const std::vector<Camera>& cameras, double max_turn_deg) {
@@ -59,7 +53,7 @@ std::set<size_t> SequenceOutliers(const std::vector<Camera>& cameras, double max
   });
   std::vector<double> steps;
   for (size_t k = 0; k + 1 < order.size(); ++k) {
-    steps.push_back(TurnDeg(cameras[order[k]], cameras[order[k + 1]]));
+    steps.push_back(RotationAngleDeg(cameras[order[k]].R, cameras[order[k + 1]].R));
   }
   if (Median(steps) > max_turn_deg / 4) return {};
   std::set<size_t> outliers;
@@ -67,7 +61,7 @@ std::set<size_t> SequenceOutliers(const std::vector<Camera>& cameras, double max
     const Camera& before = cameras[order[k - 1]];
     const Camera& after = cameras[order[k + 1]];
     if (steps[k - 1] > max_turn_deg && steps[k] > max_turn_deg &&
-        TurnDeg(before, after) <= max_turn_deg / 2) {
+        RotationAngleDeg(before.R, after.R) <= max_turn_deg / 2) {
       outliers.insert(order[k]);
     }
   }
