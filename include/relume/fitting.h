@@ -33,7 +33,9 @@ struct FitOptions {
   // Samples are weighted by (n.v)^exponent: grazing views blur texels and misregister.
   float view_weight_exponent = 3.0f;
   // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
-  // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior).
+  // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior). Neighbours
+  // are texels near in the atlas whose surface points are near in 3D too: the atlas packs
+  // other charts, from elsewhere on the object, a few texels away.
   int neighbourhood_radius = 4;
   float neighbourhood_f0_sigma = 0.05f;
   float neighbourhood_log_alpha_sigma = 0.5f;
@@ -55,8 +57,14 @@ struct FitOptions {
   float normal_prior_sigma = 0.15f;
   // In the second pass a texel's normal starts from, and is pulled towards, the mean of its
   // neighbours' first-pass normals: the noise of one texel's estimate averages out, while a
-  // mesh's error, which spans many texels, stays corrected.
+  // mesh's error, which spans many texels, stays corrected. The window's radius is
+  // `neighbourhood_normal_radius` texels at atlas 1024, in proportion at other resolutions (a
+  // patch of surface, not a count of texels); its normal is the centre of a plane fitted to
+  // the neighbours' normals, since a plain mean leans towards wherever the window reaches
+  // further on a curved surface (a chart's edge, a fold). Wider, the surface's curvature
+  // shows; narrower, the noise does.
   float neighbourhood_normal_sigma = 0.05f;
+  int neighbourhood_normal_radius = 6;
   // Metal hypothesis: a texel whose fitted diffuse albedo stays below `metal_max_diffuse` is
   // refitted with no diffuse term and F0 of its fitted colour scaled to `metal_f0` (metals
   // reflect 55–100 % at normal incidence; polished gold, silver, copper and brass 91–100 %); the
@@ -124,6 +132,16 @@ struct FitSummary {
   double mean_rms_error = 0;
   double seconds = 0;
 };
+
+// The size of a texel on the object: the median 3D distance between the surface points of
+// texels side by side in the atlas.
+float TexelSpacing(const TexelAtlas& atlas);
+// The second pass's prior for texel t from the first pass's `fits`: the median F0 and alpha
+// of its fitted neighbours, and the normal of a plane fitted to their normals, over
+// neighbours on the same stretch of surface only (`spacing`: TexelSpacing). `base` where
+// there are too few.
+TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
+                              float spacing, const FitOptions& options, const TexelPrior& base);
 
 // Fits every texel in parallel and returns the maps at atlas resolution.
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,

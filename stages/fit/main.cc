@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
         app.add_option("--neighbourhood-normal-prior", options.neighbourhood_normal_sigma,
                        "Second pass: width of the prior towards the neighbours' mean normal")
             ->capture_default_str();
+        app.add_option("--neighbourhood-normal-radius", options.neighbourhood_normal_radius,
+                       "Second pass: texels each side (at atlas 1024; in proportion at other "
+                       "resolutions) whose normals, fitted by a plane, become the prior (0: the "
+                       "mesh's)")
+            ->capture_default_str();
         app.add_option("--neighbourhood-radius", options.neighbourhood_radius,
                        "Second pass: texels each side whose median F0 and alpha become the prior "
                        "(0: none)")
@@ -102,6 +107,7 @@ int main(int argc, char** argv) {
             {"refine_normals", options.refine_normals},
             {"normal_prior_sigma", options.normal_prior_sigma},
             {"neighbourhood_normal_sigma", options.neighbourhood_normal_sigma},
+            {"neighbourhood_normal_radius", options.neighbourhood_normal_radius},
             {"neighbourhood_radius", options.neighbourhood_radius},
             {"neighbourhood_log_alpha_sigma", options.neighbourhood_log_alpha_sigma},
             {"region_radius", options.region_radius},

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "relume/brdf.h"
@@ -386,6 +387,67 @@ TEST(FitMaterials, TexelsThatMissedThePeakTakeTheirMaterialsPrior) {
     EXPECT_NEAR(m.alpha, gold.alpha, 0.2f * gold.alpha) << x << "," << y;
   }
   EXPECT_EQ(tail_texels, res * res / 2);
+}
+
+// Two charts packed side by side in a 1024 atlas, at 0.5 mm a texel: chart A a cylinder of
+// radius 2 cm about the y axis (x = 0..7, its normal turning 1.4 degrees a texel), chart B
+// (x = 9..15) a flat patch 30 cm away facing +y. A's texels at its edge must take their
+// normal prior from A alone, and not lean towards where the window reaches further.
+TEST(NeighbourhoodPrior, StaysOnItsChartAndFollowsItsCurvature) {
+  constexpr int kRes = 1024, kRows = 16;
+  constexpr float kTexel = 0.0005f, kRadius = 0.02f;
+  TexelAtlas atlas;
+  atlas.resolution = kRes;
+  atlas.index_of_texel.assign(size_t(kRes) * kRes, -1);
+  std::vector<TexelFit> fits;
+  auto add = [&](int x, int y, const glm::vec3& p, const glm::vec3& n, float f0) {
+    atlas.index_of_texel[size_t(y) * kRes + x] = int32_t(atlas.Count());
+    atlas.texel_of_index.push_back(uint32_t(y * kRes + x));
+    atlas.positions.push_back(p);
+    atlas.normals.push_back(n);
+    atlas.inside.push_back(1);
+    TexelFit fit;
+    fit.normal = n;
+    fit.material.specular_f0 = glm::vec3(f0);
+    fit.material.alpha = 0.2f;
+    fit.confidence = 1.0f;
+    fits.push_back(fit);
+  };
+  auto cylinder_normal = [&](int x) {
+    const float theta = float(x - 4) * kTexel / kRadius;
+    return glm::vec3(std::sin(theta), 0.0f, std::cos(theta));
+  };
+  for (int y = 0; y < kRows; ++y) {
+    for (int x = 0; x < 8; ++x) {
+      const glm::vec3 n = cylinder_normal(x);
+      add(x, y, kRadius * n + glm::vec3(0, float(y) * kTexel, 0), n, 0.04f);
+    }
+    for (int x = 9; x < 16; ++x) {
+      add(x, y, glm::vec3(0.3f + float(x) * kTexel, 0.1f, float(y) * kTexel), {0, 1, 0}, 0.9f);
+    }
+  }
+  const float spacing = TexelSpacing(atlas);
+  EXPECT_NEAR(spacing, kTexel, 0.05f * kTexel);
+
+  FitOptions options;
+  const TexelPrior base = DielectricPrior(glm::vec3(0.5f), options);
+  auto angle_deg = [](const glm::vec3& a, const glm::vec3& b) {
+    return glm::degrees(std::acos(std::clamp(glm::dot(glm::normalize(a), b), -1.0f, 1.0f)));
+  };
+  for (int x : {0, 4, 7}) {
+    const size_t t = size_t(atlas.Lookup(x, kRows / 2));
+    const TexelPrior prior = NeighbourhoodPrior(atlas, fits, t, spacing, options, base);
+    // A plane through the normals (the window reaches 6 texels, 8.6 degrees of turn, one way
+    // at the edges): within a few tenths of a degree, where their plain mean leans by degrees.
+    EXPECT_LT(angle_deg(prior.normal, cylinder_normal(x)), 0.3f) << "x = " << x;
+    EXPECT_FLOAT_EQ(prior.normal_sigma, options.neighbourhood_normal_sigma);
+    EXPECT_NEAR(prior.f0.x, 0.04f, 1e-6f) << "x = " << x;
+  }
+  // Without refinement the prior has no normal of its own (the mesh's is used).
+  options.refine_normals = false;
+  const size_t edge = size_t(atlas.Lookup(7, kRows / 2));
+  EXPECT_EQ(glm::length(NeighbourhoodPrior(atlas, fits, edge, spacing, options, base).normal),
+            0.0f);
 }
 
 }  // namespace
