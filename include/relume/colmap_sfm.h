@@ -64,7 +64,7 @@ struct ColmapSfmOptions {
 struct ColmapSfmResult {
   ColmapModel model;                       // the sub-model with the most registered photos
   std::vector<std::string> registered;     // photos in `model`, sorted
-  std::vector<std::string> dropped;        // the other input photos, sorted
+  std::vector<std::string> dropped;        // input photos COLMAP did not register, sorted
   std::vector<std::string> stray;          // registered, but left out by FindStrayCameras
   int num_models = 0;                      // sub-models COLMAP produced
   std::vector<std::string> camera_groups;  // "lens": one description per group, with its count

@@ -668,6 +668,18 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
       MapAndRefine(colmap, version, o, mapper_inputs, sparse, photos.size());
   result.model = ReadColmapModel(model_dir);
   result.num_models = num_models;
+  // What COLMAP registered, before the strays come out: `dropped` is what it did not.
+  std::set<std::string> registered;
+  for (const auto& cam : result.model.cameras.cameras) registered.insert(cam.image_name);
+  for (const auto& name : photos) {
+    if (registered.count(name) == 0) result.dropped.push_back(name);
+  }
+  spdlog::info("COLMAP registered {} of {} photos in its largest of {} model(s)", registered.size(),
+               photos.size(), num_models);
+  if (!result.dropped.empty()) {
+    spdlog::warn("{} photo(s) not in the largest model: {}{}", result.dropped.size(),
+                 result.dropped.front(), result.dropped.size() > 1 ? ", ..." : "");
+  }
   result.stray = FindStrayCameras(result.model, o.stray_cameras);
   if (!result.stray.empty()) {
     spdlog::warn(
@@ -675,19 +687,9 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
         "round against the photos shot before and after, left out: {}",
         result.stray.size(), fmt::join(result.stray, ", "));
     result.model = WithoutPhotos(result.model, result.stray);
+    for (const auto& name : result.stray) registered.erase(name);
   }
-  std::set<std::string> registered;
-  for (const auto& cam : result.model.cameras.cameras) registered.insert(cam.image_name);
   result.registered.assign(registered.begin(), registered.end());
-  for (const auto& name : photos) {
-    if (registered.count(name) == 0) result.dropped.push_back(name);
-  }
-  spdlog::info("COLMAP registered {} of {} photos in its largest of {} model(s)",
-               result.registered.size(), photos.size(), num_models);
-  if (!result.dropped.empty()) {
-    spdlog::warn("{} photo(s) not in the largest model: {}{}", result.dropped.size(),
-                 result.dropped.front(), result.dropped.size() > 1 ? ", ..." : "");
-  }
   return result;
 }
 

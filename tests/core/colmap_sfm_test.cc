@@ -210,7 +210,7 @@ TEST(ColmapSfm, RunsColmapOnEightPhotos) {
   o.num_threads = 2;
   o.min_model_size = 3;  // eight photos of a real shoot may split, as the whole shoot does
   const ColmapSfmResult r = RunColmapSfm(o);
-  EXPECT_EQ(r.registered.size() + r.dropped.size(), 8u);
+  EXPECT_EQ(r.registered.size() + r.dropped.size() + r.stray.size(), 8u);
   EXPECT_GE(r.registered.size(), 3u);
   EXPECT_GE(r.num_models, 1);
   EXPECT_FALSE(r.colmap_version.empty());
