@@ -20,6 +20,7 @@ struct RenderFlags {
   std::string method = "ibr";
   RenderOptions options;
   bool no_shadows = false;
+  bool no_lobe_transport = false;
 
   // Defaults for measuring a renderer against ground truth rather than previewing: enough light
   // samples and indirect paths that the render's own noise stays below the fit's error (4x the

@@ -28,6 +28,9 @@ void RenderFlags::Declare(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--ibr-exponent", options.ibr_exponent, "Halfway-vector blending exponent")
       ->capture_default_str();
+  app.add_flag("--no-lobe-transport", no_lobe_transport,
+               "ibr: blend the photos' microfacet samples as they are (METHOD §4), without "
+               "carrying each along the fitted lobe to the halfway vector being shaded");
   app.add_option("--seed", options.seed, "Random seed")->capture_default_str();
   app.add_option("--bounces", options.bounces,
                  "Global illumination: reflections off the object path traced with the fitted "
@@ -44,6 +47,7 @@ RenderOptions RenderFlags::Resolve() const {
   RenderOptions resolved = options;
   resolved.method = ParseRenderMethod(method);
   resolved.shadows = !no_shadows;
+  resolved.ibr_lobe_transport = !no_lobe_transport;
   resolved.Check();
   return resolved;
 }
@@ -55,6 +59,7 @@ Json RenderFlags::ToJson() const {
           {"env_samples", o.environment_samples},
           {"irradiance_samples", o.irradiance_samples},
           {"ibr_exponent", o.ibr_exponent},
+          {"ibr_lobe_transport", o.ibr_lobe_transport},
           {"shadows", o.shadows},
           {"fresnel", o.terms.fresnel},
           {"seed", o.seed},

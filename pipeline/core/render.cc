@@ -168,13 +168,26 @@ struct Renderer::Impl {
   }
 
   // Halfway-vector blending: M̂(h) = Σ w_i M_i / Σ w_i, w_i = 1 / (1 - (h.h_i)^α_w) - 1.
-  glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent) const {
+  // With `lobe_alpha` > 0 each sample is first carried to h along the fitted lobe,
+  // M_i D(h) / D(h_i): a convex blend of samples that sit on a peak's shoulders (photos some
+  // 20 degrees apart, a lobe a few degrees wide) can never reach the peak, while the photos'
+  // magnitudes, their colour and what the model leaves out stay measured. The ratio is capped
+  // so that a far-tail sample's noise cannot blow up.
+  glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent,
+                            const glm::vec3& n, float lobe_alpha) const {
+    constexpr float kMaxLobeRatio = 256.0f;
+    const float d_h = lobe_alpha > 0 ? GgxD(std::max(glm::dot(n, h), 0.0f), lobe_alpha) : 0.0f;
     glm::vec3 sum(0.0f);
     float total = 0.0f;
     ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& m, int) {
       const float c = std::min(std::max(0.0f, glm::dot(h, h_i)), 0.999999f);
       const float w = bilinear * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
-      sum += w * m;
+      float ratio = 1.0f;
+      if (lobe_alpha > 0) {
+        const float d_i = GgxD(std::max(glm::dot(n, h_i), 0.0f), lobe_alpha);
+        ratio = d_h < kMaxLobeRatio * d_i ? d_h / d_i : kMaxLobeRatio;
+      }
+      sum += w * ratio * m;
       total += w;
     });
     return total > 0 ? sum / total : glm::vec3(0.0f);
@@ -226,7 +239,8 @@ struct Renderer::Impl {
       return irradiance * EvalBrdf(s.material, s.n, l, s.v, o.terms);
     }
     const glm::vec3 h = glm::normalize(l + s.v);
-    const glm::vec3 m = BlendMicrofacet(fp, h, o.ibr_exponent);
+    const glm::vec3 m =
+        BlendMicrofacet(fp, h, o.ibr_exponent, s.n, o.ibr_lobe_transport ? s.material.alpha : 0.0f);
     return irradiance * (s.material.diffuse_albedo / float(kPi) +
                          m / (4.0f * n_dot_l * std::max(n_dot_v, 0.05f)));
   }

@@ -5,8 +5,10 @@
 
 #include <cmath>
 
+#include "relume/brdf.h"
 #include "relume/envmap.h"
 #include "relume/error.h"
+#include "relume/separation.h"
 #include "wall_bounce.h"
 
 namespace relume {
@@ -267,6 +269,60 @@ TEST(Render, AreaLightsOnDiffusePlaneMatchClosedForms) {
       EXPECT_NEAR(c.y, expected, 0.01 * expected);
     }
   }
+}
+
+// A polished plane (F0 0.5, alpha 0.1, no diffuse term) photographed only from 15 degrees either
+// side of the view that renders it: every photo sample sits on the lobe's shoulder (with the
+// flash beside the lens the halfway vector is the view's, and D there is a fiftieth of the
+// peak). Carried along the fitted lobe, the blend finds the peak under the
+// head-on flash; blended as they are (METHOD §4 as written), the samples cannot exceed their
+// own values.
+TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
+  constexpr float kF0 = 0.5f, kAlpha = 0.1f;
+  Bundle bundle = PlaneBundle(false);
+  const int res = bundle.atlas.resolution;
+  bundle.maps.diffuse_albedo = Image(res, res, 3, 0.0f);
+  bundle.maps.specular_f0 = Image(res, res, 3, kF0);
+  bundle.maps.ggx_alpha = Image(res, res, 1, kAlpha);
+  auto looking_at_origin = [](const glm::dvec3& centre) {
+    Camera c = DownCamera();
+    const glm::dvec3 z = glm::normalize(-centre);
+    const glm::dvec3 x = glm::normalize(glm::cross(glm::dvec3(0, 1, 0), z));
+    c.R = glm::transpose(glm::dmat3(x, glm::cross(z, x), z));
+    c.t = -c.R * centre;
+    return c;
+  };
+  const double tilt = glm::radians(15.0);
+  bundle.cameras.cameras = {looking_at_origin({std::sin(tilt), 0, std::cos(tilt)}),
+                            looking_at_origin({-std::sin(tilt), 0, std::cos(tilt)})};
+  const std::vector<PhotoGeometry> photos = PhotoGeometries(bundle.cameras, bundle.flash);
+  bundle.ibr_samples.obs.clear();
+  bundle.ibr_samples.offsets = {0};
+  for (size_t t = 0; t < bundle.atlas.Count(); ++t) {
+    for (uint32_t i = 0; i < photos.size(); ++i) {
+      const glm::vec3 h = HalfwayVector(bundle.atlas.positions[t], photos[i]);
+      bundle.ibr_samples.obs.push_back({i, glm::vec3(kF0 * GgxD(h.z, kAlpha))});
+    }
+    bundle.ibr_samples.offsets.push_back(bundle.ibr_samples.obs.size());
+  }
+  const Renderer renderer(bundle);
+  Light flash;
+  flash.name = "flash";
+  flash.type = LightType::kFlash;
+  const Camera view = DownCamera();
+  const glm::dvec3 x = CentreHit(view);
+  const glm::dvec3 q = view.FlashPosition(bundle.flash.offset_camera);
+  const glm::dvec3 l = glm::normalize(q - x), v = glm::normalize(view.Center() - x);
+  const double n_dot_h = glm::normalize(l + v).z;
+  const double expected = bundle.flash.intensity * l.z / glm::dot(q - x, q - x) * kF0 *
+                          GgxD(n_dot_h, double(kAlpha)) / (4.0 * l.z * v.z);
+  RenderOptions o = Options(RenderMethod::kIbr);
+  o.bounces = 0;
+  const float carried = renderer.Render(view, flash, o).Rgb(32, 32).y;
+  EXPECT_NEAR(carried, expected, 0.03 * expected);
+  o.ibr_lobe_transport = false;
+  const float as_photographed = renderer.Render(view, flash, o).Rgb(32, 32).y;
+  EXPECT_LT(as_photographed, 0.2 * expected);
 }
 
 TEST(Render, RejectsBadOptions) {
