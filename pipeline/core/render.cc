@@ -152,8 +152,8 @@ struct Renderer::Impl {
 
   // --- image-based (METHOD §4–5) -------------------------------------------------------
 
-  // Calls fn(bilinear weight, halfway vector h_i, microfacet sample M_i, texel) for every
-  // photo sample of the texels under the footprint.
+  // Calls fn(bilinear weight, halfway vector h_i, microfacet sample M_i (its observation),
+  // texel) for every photo sample of the texels under the footprint.
   template <typename Fn>
   void ForEachSample(const TexelFootprint& fp, const Fn& fn) const {
     for (int k = 0; k < fp.count; ++k) {
@@ -162,32 +162,35 @@ struct Renderer::Impl {
       const Observation* obs = bundle.ibr_samples.Begin(t);
       const size_t count = bundle.ibr_samples.CountAt(t);
       for (size_t i = 0; i < count; ++i) {
-        fn(fp.weight[k], HalfwayVector(tx, photos[obs[i].photo]), obs[i].radiance, t);
+        fn(fp.weight[k], HalfwayVector(tx, photos[obs[i].photo]), obs[i], t);
       }
     }
   }
 
   // Halfway-vector blending: M̂(h) = Σ w_i M_i / Σ w_i, w_i = 1 / (1 - (h.h_i)^α_w) - 1.
-  // With `lobe_alpha` > 0 each sample is first carried to h along the fitted lobe,
+  // With the fitted `lobe` each sample is first carried to h along it,
   // M_i D(h) / D(h_i): a convex blend of samples that sit on a peak's shoulders (photos some
   // 20 degrees apart, a lobe a few degrees wide) can never reach the peak, while the photos'
   // magnitudes, their colour and what the model leaves out stay measured. The ratio is capped
   // so that a far-tail sample's noise cannot blow up.
+  // A clipped photo's sample is only a lower bound: there it is the fitted lobe's F0 D(h_i)
+  // where that is more.
   glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent,
-                            const glm::vec3& n, float lobe_alpha) const {
+                            const glm::vec3& n, const Material* lobe) const {
     constexpr float kMaxLobeRatio = 256.0f;
-    const float d_h = lobe_alpha > 0 ? GgxD(std::max(glm::dot(n, h), 0.0f), lobe_alpha) : 0.0f;
+    const float d_h = lobe ? GgxD(std::max(glm::dot(n, h), 0.0f), lobe->alpha) : 0.0f;
     glm::vec3 sum(0.0f);
     float total = 0.0f;
-    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& m, int) {
+    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const Observation& sample, int) {
       const float c = std::min(std::max(0.0f, glm::dot(h, h_i)), 0.999999f);
       const float w = bilinear * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
-      float ratio = 1.0f;
-      if (lobe_alpha > 0) {
-        const float d_i = GgxD(std::max(glm::dot(n, h_i), 0.0f), lobe_alpha);
-        ratio = d_h < kMaxLobeRatio * d_i ? d_h / d_i : kMaxLobeRatio;
+      glm::vec3 m = sample.radiance;
+      if (lobe) {
+        const float d_i = GgxD(std::max(glm::dot(n, h_i), 0.0f), lobe->alpha);
+        if (sample.saturated) m = glm::max(m, lobe->specular_f0 * d_i);
+        m *= d_h < kMaxLobeRatio * d_i ? d_h / d_i : kMaxLobeRatio;
       }
-      sum += w * ratio * m;
+      sum += w * m;
       total += w;
     });
     return total > 0 ? sum / total : glm::vec3(0.0f);
@@ -205,8 +208,8 @@ struct Renderer::Impl {
     float d_sum = 0.0f;
     VisibilityMask::Texel mask;
     int mask_texel = -1;
-    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const glm::vec3& sample, int t) {
-      const glm::vec3 m = glm::max(sample, glm::vec3(0.0f));
+    ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const Observation& sample, int t) {
+      const glm::vec3 m = glm::max(sample.radiance, glm::vec3(0.0f));
       const float d = glm::dot(m, kLuminance) / f0;
       const glm::vec3 l = Reflect(s.v, h_i);
       if (d <= 0 || glm::dot(l, s.n) <= 0) return;
@@ -240,7 +243,7 @@ struct Renderer::Impl {
     }
     const glm::vec3 h = glm::normalize(l + s.v);
     const glm::vec3 m =
-        BlendMicrofacet(fp, h, o.ibr_exponent, s.n, o.ibr_lobe_transport ? s.material.alpha : 0.0f);
+        BlendMicrofacet(fp, h, o.ibr_exponent, s.n, o.ibr_lobe_transport ? &s.material : nullptr);
     return irradiance * (s.material.diffuse_albedo / float(kPi) +
                          m / (4.0f * n_dot_l * std::max(n_dot_v, 0.05f)));
   }

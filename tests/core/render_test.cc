@@ -276,7 +276,7 @@ TEST(Render, AreaLightsOnDiffusePlaneMatchClosedForms) {
 // flash beside the lens the halfway vector is the view's, and D there is a fiftieth of the
 // peak). Carried along the fitted lobe, the blend finds the peak under the
 // head-on flash; blended as they are (METHOD §4 as written), the samples cannot exceed their
-// own values.
+// own values. Clipped, they still find it.
 TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   constexpr float kF0 = 0.5f, kAlpha = 0.1f;
   Bundle bundle = PlaneBundle(false);
@@ -323,6 +323,16 @@ TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   o.ibr_lobe_transport = false;
   const float as_photographed = renderer.Render(view, flash, o).Rgb(32, 32).y;
   EXPECT_LT(as_photographed, 0.2 * expected);
+
+  // The photos clipped at half the true value: a clipped sample is a lower bound, and where the
+  // fitted lobe says more, the lobe's value is carried instead.
+  for (Observation& sample : bundle.ibr_samples.obs) {
+    sample.radiance *= 0.5f;
+    sample.saturated = 1;
+  }
+  o.ibr_lobe_transport = true;
+  const float clipped = Renderer(bundle).Render(view, flash, o).Rgb(32, 32).y;
+  EXPECT_NEAR(clipped, expected, 0.03 * expected);
 }
 
 TEST(Render, RejectsBadOptions) {
