@@ -28,7 +28,8 @@ struct RenderOptions {
   bool shadows = true;
   float ibr_exponent = 16.0f;  // alpha_w of the halfway-vector weight (METHOD §4)
   // ibr, point lights: each photo's microfacet sample is carried from its halfway vector to the
-  // one being shaded along the fitted GGX lobe before the blend (false: METHOD §4 as written).
+  // one being shaded along the fitted GGX lobe before the blend, a clipped one as at least the
+  // lobe's own value there (false: METHOD §4 as written).
   bool ibr_lobe_transport = true;
   bool background = true;      // environment visible behind the object
   int bounces = 1;             // indirect reflections off the object (path tracing; 0: direct only)
