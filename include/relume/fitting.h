@@ -55,9 +55,9 @@ struct FitOptions {
   // its prior a Gaussian of this width on the tangent offset (0.15 ≈ 8.5°) about the mesh's.
   bool refine_normals = true;
   float normal_prior_sigma = 0.15f;
-  // In the second pass a texel's normal starts from, and is pulled towards, the mean of its
-  // neighbours' first-pass normals: the noise of one texel's estimate averages out, while a
-  // mesh's error, which spans many texels, stays corrected. The window's radius is
+  // In the second pass a texel's normal starts from, and is pulled towards, its neighbours'
+  // first-pass normals: the noise of one texel's estimate averages out, while a mesh's
+  // error, which spans many texels, stays corrected. The window's radius is
   // `neighbourhood_normal_radius` texels at atlas 1024, in proportion at other resolutions (a
   // patch of surface, not a count of texels); its normal is the centre of a plane fitted to
   // the neighbours' normals, since a plain mean leans towards wherever the window reaches

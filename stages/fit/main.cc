@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
                        "offset; 0.15 is about 8.5 degrees)")
             ->capture_default_str();
         app.add_option("--neighbourhood-normal-prior", options.neighbourhood_normal_sigma,
-                       "Second pass: width of the prior towards the neighbours' mean normal")
+                       "Second pass: width of the prior towards the neighbours' normal (a plane "
+                       "fitted to theirs)")
             ->capture_default_str();
         app.add_option("--neighbourhood-normal-radius", options.neighbourhood_normal_radius,
                        "Second pass: texels each side (at atlas 1024; in proportion at other "
