@@ -27,9 +27,10 @@ struct RenderOptions {
   int irradiance_samples = 512;   // per texel: visibility rays of the cached diffuse term
   bool shadows = true;
   float ibr_exponent = 16.0f;  // alpha_w of the halfway-vector weight (METHOD §4)
-  // ibr, point lights: each photo's microfacet sample is carried from its halfway vector to the
-  // one being shaded along the fitted GGX lobe before the blend, a clipped one as at least the
-  // lobe's own value there (false: METHOD §4 as written).
+  // ibr: each photo's microfacet sample is carried from its halfway vector along the fitted
+  // GGX lobe, a clipped one as at least the lobe's own value there: for point lights to the
+  // halfway vector being shaded, for environment and area lights to the lobe's centre, whose
+  // reflectance then scales the whole sampled lobe (false: METHOD §4-6 as written).
   bool ibr_lobe_transport = true;
   bool background = true;      // environment visible behind the object
   int bounces = 1;             // indirect reflections off the object (path tracing; 0: direct only)

@@ -29,8 +29,10 @@ void RenderFlags::Declare(CLI::App& app) {
   app.add_option("--ibr-exponent", options.ibr_exponent, "Halfway-vector blending exponent")
       ->capture_default_str();
   app.add_flag("--no-lobe-transport", no_lobe_transport,
-               "ibr: blend the photos' microfacet samples as they are (METHOD §4), without "
-               "carrying each along the fitted lobe to the halfway vector being shaded");
+               "ibr: the paper's method as written: the photos' microfacet samples blended "
+               "as they are for point lights (METHOD §4) and reflected about their halfway "
+               "vectors for environment and area lights (§5-6), without carrying each along "
+               "the fitted lobe");
   app.add_option("--seed", options.seed, "Random seed")->capture_default_str();
   app.add_option("--bounces", options.bounces,
                  "Global illumination: reflections off the object path traced with the fitted "

@@ -167,33 +167,48 @@ struct Renderer::Impl {
     }
   }
 
-  // Halfway-vector blending: M̂(h) = Σ w_i M_i / Σ w_i, w_i = 1 / (1 - (h.h_i)^α_w) - 1.
-  // With the fitted `lobe` each sample is first carried to h along it,
-  // M_i D(h) / D(h_i): a convex blend of samples that sit on a peak's shoulders (photos some
-  // 20 degrees apart, a lobe a few degrees wide) can never reach the peak, while the photos'
-  // magnitudes, their colour and what the model leaves out stay measured. The ratio is capped
-  // so that a far-tail sample's noise cannot blow up.
-  // A clipped photo's sample is only a lower bound: there it is the fitted lobe's F0 D(h_i)
-  // where that is more.
-  glm::vec3 BlendMicrofacet(const TexelFootprint& fp, const glm::vec3& h, float exponent,
-                            const glm::vec3& n, const Material* lobe) const {
-    constexpr float kMaxLobeRatio = 256.0f;
-    const float d_h = lobe ? GgxD(std::max(glm::dot(n, h), 0.0f), lobe->alpha) : 0.0f;
+  // Halfway-vector blending of a per-sample quantity: Σ w_i q_i / Σ w_i,
+  // w_i = 1 / (1 - (h.h_i)^α_w) - 1 (METHOD §4), q_i = quantity(sample, h_i).
+  template <typename Quantity>
+  glm::vec3 Blend(const TexelFootprint& fp, const glm::vec3& h, float exponent,
+                  const Quantity& quantity) const {
     glm::vec3 sum(0.0f);
     float total = 0.0f;
     ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const Observation& sample, int) {
       const float c = std::min(std::max(0.0f, glm::dot(h, h_i)), 0.999999f);
       const float w = bilinear * (1.0f / (1.0f - std::pow(c, exponent)) - 1.0f);
-      glm::vec3 m = sample.radiance;
-      if (lobe) {
-        const float d_i = GgxD(std::max(glm::dot(n, h_i), 0.0f), lobe->alpha);
-        if (sample.saturated) m = glm::max(m, lobe->specular_f0 * d_i);
-        m *= d_h < kMaxLobeRatio * d_i ? d_h / d_i : kMaxLobeRatio;
-      }
-      sum += w * m;
+      sum += w * quantity(sample, h_i);
       total += w;
     });
     return total > 0 ? sum / total : glm::vec3(0.0f);
+  }
+
+  // What one photo's sample says of the texel's specular reflectance along the fitted lobe:
+  // M_i / D(h_i), F0 and whatever the model leaves out, as the photo measured it. Carried to
+  // a halfway vector where D is `d_target`, a sample far down the lobe's tail (D(h_i) under
+  // 1/256 of that) would blow up its noise: there the fitted F0 stands in. A clipped photo's
+  // sample is only a lower bound: at least F0.
+  static glm::vec3 SampleReflectance(const Observation& sample, const glm::vec3& h_i,
+                                     const glm::vec3& n, const Material& lobe, float d_target) {
+    constexpr float kMaxLobeRatio = 256.0f;
+    const float d_i = GgxD(std::max(glm::dot(n, h_i), 0.0f), lobe.alpha);
+    if (!(d_i > 0.0f && d_target < kMaxLobeRatio * d_i)) return lobe.specular_f0;
+    const glm::vec3 f = sample.radiance / d_i;
+    return sample.saturated ? glm::max(f, lobe.specular_f0) : f;
+  }
+
+  // The photos' reflectance near halfway vector h, blended as in METHOD §4; the
+  // microfacet sample at h is then D(h) times it. Carrying each sample along the fitted lobe,
+  // M_i D(h) / D(h_i), rather than blending the M_i as they are: a convex blend of samples
+  // that sit on a peak's shoulders (photos some 20 degrees apart, a lobe a few degrees wide)
+  // can never reach the peak, while the photos' magnitudes, colour and what the model leaves
+  // out stay measured.
+  glm::vec3 PhotoReflectance(const TexelFootprint& fp, const glm::vec3& h, float exponent,
+                             const SurfacePoint& s) const {
+    const float d_h = GgxD(std::max(glm::dot(s.n, h), 0.0f), s.material.alpha);
+    return Blend(fp, h, exponent, [&](const Observation& sample, const glm::vec3& h_i) {
+      return SampleReflectance(sample, h_i, s.n, s.material, d_h);
+    });
   }
 
   // Σ_i M_i L(l'_i) V(l'_i) / Σ_i D(h_i), l'_i = v reflected across photo i's halfway vector
@@ -243,7 +258,11 @@ struct Renderer::Impl {
     }
     const glm::vec3 h = glm::normalize(l + s.v);
     const glm::vec3 m =
-        BlendMicrofacet(fp, h, o.ibr_exponent, s.n, o.ibr_lobe_transport ? &s.material : nullptr);
+        o.ibr_lobe_transport
+            ? GgxD(std::max(glm::dot(s.n, h), 0.0f), s.material.alpha) *
+                  PhotoReflectance(fp, h, o.ibr_exponent, s)
+            : Blend(fp, h, o.ibr_exponent,
+                    [](const Observation& sample, const glm::vec3&) { return sample.radiance; });
     return irradiance * (s.material.diffuse_albedo / float(kPi) +
                          m / (4.0f * n_dot_l * std::max(n_dot_v, 0.05f)));
   }
@@ -308,11 +327,26 @@ struct Renderer::Impl {
     return sum / float(half);
   }
 
+  // The surface point whose specular lobe reflects a sampled area or environment light: the
+  // fitted material, or for ibr with lobe transport the fitted lobe carrying the photos'
+  // reflectance at its centre (h = n). Each photo then lights the whole lobe, not one
+  // reflected direction (METHOD §5): where photos are some 20 degrees apart and a polished
+  // lobe a few degrees wide, §5 reflects each view about halfway vectors far from the
+  // normal and needs a map blurred to the photos' density (8x4 texels for 80 photos).
+  SurfacePoint SpecularPoint(const SurfacePoint& s, const TexelFootprint& fp,
+                             const RenderOptions& o) const {
+    if (o.method != RenderMethod::kIbr) return s;
+    SurfacePoint p = s;
+    p.material.specular_f0 =
+        glm::max(PhotoReflectance(fp, s.n, o.ibr_exponent, s), glm::vec3(0.0f));
+    return p;
+  }
+
   glm::vec3 ShadeArea(const SurfacePoint& s, const TexelFootprint& fp, const Light& light,
                       const IrradianceCache& cache, int samples, LightSamplers* seq,
                       const RenderOptions& o) const {
     const glm::vec3 diffuse = s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
-    if (o.method == RenderMethod::kIbr) {
+    if (o.method == RenderMethod::kIbr && !o.ibr_lobe_transport) {
       // METHOD §6: the light as a radiance function of direction, weight 1 on the light and a
       // smooth fall-off just outside its edges so photos do not switch off abruptly.
       return diffuse + ReflectedSamples(s, fp, o.shadows, [&](const glm::vec3& l) {
@@ -322,11 +356,11 @@ struct Renderer::Impl {
                return glm::vec3(float(light.radiance) * std::exp(-outside * outside * 8.0f));
              });
     }
-    // Fitted specular: the light's radiance where a sampled direction meets it.
+    // Sampled specular: the light's radiance where a sampled direction meets it.
     const glm::vec3 ln(light.normal);
     const float area = float(light.Area());
     return diffuse + SampledSpecular(
-                         s, samples, seq, o,
+                         SpecularPoint(s, fp, o), samples, seq, o,
                          [&](glm::vec2 r) { return glm::normalize(light.AreaPoint(r) - s.x); },
                          [&](const glm::vec3& l) {
                            float t, edge;
@@ -342,17 +376,18 @@ struct Renderer::Impl {
                              const EnvironmentMap& env, const IrradianceCache& cache, int samples,
                              LightSamplers* seq, const RenderOptions& o) const {
     const glm::vec3 diffuse = s.material.diffuse_albedo / float(kPi) * CachedIrradiance(cache, fp);
-    if (o.method == RenderMethod::kIbr) {
+    if (o.method == RenderMethod::kIbr && !o.ibr_lobe_transport) {
       // The paper's mip-level rule: filter to about the photos' angular density.
       const float level =
           std::ceil(0.5f * std::log2(float(env.Width()) * env.Height() / float(photos.size())));
       return diffuse + ReflectedSamples(s, fp, o.shadows,
                                         [&](const glm::vec3& l) { return env.Lookup(l, level); });
     }
-    // Fitted specular: the map's luminance as the light's sampling density.
-    if (glm::dot(s.material.specular_f0, kLuminance) <= 0) return diffuse;
+    // Sampled specular: the map's luminance as the light's sampling density.
+    const SurfacePoint spec = SpecularPoint(s, fp, o);
+    if (glm::dot(spec.material.specular_f0, kLuminance) <= 0) return diffuse;
     return diffuse + SampledSpecular(
-                         s, samples, seq, o,
+                         spec, samples, seq, o,
                          [&](glm::vec2 r) {
                            float pdf;
                            return env.Sample(r.x, r.y, &pdf);

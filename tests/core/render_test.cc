@@ -277,13 +277,15 @@ TEST(Render, AreaLightsOnDiffusePlaneMatchClosedForms) {
 // peak). Carried along the fitted lobe, the blend finds the peak under the
 // head-on flash; blended as they are (METHOD §4 as written), the samples cannot exceed their
 // own values. Clipped, they still find it.
-TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
-  constexpr float kF0 = 0.5f, kAlpha = 0.1f;
+// A polished plane (no diffuse) with maps F0 = `map_f0`, photographed by two flash photos
+// only 15 degrees either side of the normal, whose microfacet samples are exact for
+// F0 = `photo_f0`: M_i = photo_f0 D(h_i).
+Bundle PolishedPlaneSeenAt15Degrees(float map_f0, float photo_f0, float alpha) {
   Bundle bundle = PlaneBundle(false);
   const int res = bundle.atlas.resolution;
   bundle.maps.diffuse_albedo = Image(res, res, 3, 0.0f);
-  bundle.maps.specular_f0 = Image(res, res, 3, kF0);
-  bundle.maps.ggx_alpha = Image(res, res, 1, kAlpha);
+  bundle.maps.specular_f0 = Image(res, res, 3, map_f0);
+  bundle.maps.ggx_alpha = Image(res, res, 1, alpha);
   auto looking_at_origin = [](const glm::dvec3& centre) {
     Camera c = DownCamera();
     const glm::dvec3 z = glm::normalize(-centre);
@@ -301,10 +303,16 @@ TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   for (size_t t = 0; t < bundle.atlas.Count(); ++t) {
     for (uint32_t i = 0; i < photos.size(); ++i) {
       const glm::vec3 h = HalfwayVector(bundle.atlas.positions[t], photos[i]);
-      bundle.ibr_samples.obs.push_back({i, glm::vec3(kF0 * GgxD(h.z, kAlpha))});
+      bundle.ibr_samples.obs.push_back({i, glm::vec3(photo_f0 * GgxD(h.z, alpha))});
     }
     bundle.ibr_samples.offsets.push_back(bundle.ibr_samples.obs.size());
   }
+  return bundle;
+}
+
+TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
+  constexpr float kF0 = 0.5f, kAlpha = 0.1f;
+  Bundle bundle = PolishedPlaneSeenAt15Degrees(kF0, kF0, kAlpha);
   const Renderer renderer(bundle);
   Light flash;
   flash.name = "flash";
@@ -333,6 +341,49 @@ TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   o.ibr_lobe_transport = true;
   const float clipped = Renderer(bundle).Render(view, flash, o).Rgb(32, 32).y;
   EXPECT_NEAR(clipped, expected, 0.03 * expected);
+}
+
+// Under an environment the photos' reflectance scales the whole fitted lobe: a bright cap
+// around the mirror direction, which neither photo's reflected direction (30 degrees off)
+// reaches, against a quadrature of the lobe over the cap with the photos' F0.
+TEST(Render, IbrLightsTheFittedLobeWithThePhotosReflectanceUnderAnEnvironment) {
+  constexpr float kMapF0 = 0.5f, kPhotoF0 = 0.6f, kAlpha = 0.1f, kRadiance = 2.0f;
+  const Bundle bundle = PolishedPlaneSeenAt15Degrees(kMapF0, kPhotoF0, kAlpha);
+  const double cap = glm::radians(15.0);
+  Image sky(512, 256, 3, 0.0f);
+  for (int y = 0; y < sky.height; ++y) {
+    for (int x = 0; x < sky.width; ++x) {
+      const glm::vec3 d = EnvironmentMap::UvToDirection(
+          {(float(x) + 0.5f) / float(sky.width), (float(y) + 0.5f) / float(sky.height)});
+      if (d.z > std::cos(cap)) {
+        for (int c = 0; c < 3; ++c) sky.At(x, y, c) = kRadiance;
+      }
+    }
+  }
+  Light env;
+  env.name = "cap";
+  env.type = LightType::kEnvironment;
+  env.environment = std::make_shared<const EnvironmentMap>(std::move(sky));
+  RenderOptions o = Options(RenderMethod::kIbr, 256);
+  o.bounces = 0;
+  // Seen straight down (v = n = +Z): the lobe reflected over the cap, h halfway to l.
+  const BrdfTerms terms = o.terms;
+  double integral = 0;
+  constexpr int kSteps = 2000;
+  for (int k = 0; k < kSteps; ++k) {
+    const double theta = (k + 0.5) / kSteps * cap;
+    integral +=
+        SpecularLobe(float(std::cos(theta)), 1.0f, float(std::cos(theta / 2)), kAlpha, terms) *
+        std::cos(theta) * std::sin(theta) * (cap / kSteps);
+  }
+  const double expected = kPhotoF0 * kRadiance * 2 * kPi * integral;
+  ASSERT_GT(expected, 0.2 * kPhotoF0 * kRadiance);  // most of the lobe is on the cap
+  const Renderer renderer(bundle);
+  const glm::dvec3 carried = CentreMean(renderer.Render(DownCamera(), env, o), 8);
+  EXPECT_NEAR(carried.y, expected, 0.03 * expected);
+  o.ibr_lobe_transport = false;  // METHOD §5: reflected about the photos' halfway vectors
+  const glm::dvec3 reflected = CentreMean(renderer.Render(DownCamera(), env, o), 8);
+  EXPECT_LT(reflected.y, 0.2 * expected);
 }
 
 TEST(Render, RejectsBadOptions) {
