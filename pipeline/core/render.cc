@@ -197,15 +197,14 @@ struct Renderer::Impl {
     return sample.saturated ? glm::max(f, lobe.specular_f0) : f;
   }
 
-  // The photos' reflectance near halfway vector h, blended as in METHOD §4; the
-  // microfacet sample at h is then D(h) times it. Carrying each sample along the fitted lobe,
-  // M_i D(h) / D(h_i), rather than blending the M_i as they are: a convex blend of samples
-  // that sit on a peak's shoulders (photos some 20 degrees apart, a lobe a few degrees wide)
-  // can never reach the peak, while the photos' magnitudes, colour and what the model leaves
+  // The photos' reflectance near halfway vector h, where the fitted lobe's D is `d_h`, blended
+  // as in METHOD §4; the microfacet sample at h is then d_h times it. Carrying each sample along
+  // the fitted lobe, M_i D(h) / D(h_i), rather than blending the M_i as they are: a convex blend of
+  // samples that sit on a peak's shoulders (photos some 20 degrees apart, a lobe a few degrees
+  // wide) can never reach the peak, while the photos' magnitudes, colour and what the model leaves
   // out stay measured.
-  glm::vec3 PhotoReflectance(const TexelFootprint& fp, const glm::vec3& h, float exponent,
-                             const SurfacePoint& s) const {
-    const float d_h = GgxD(std::max(glm::dot(s.n, h), 0.0f), s.material.alpha);
+  glm::vec3 PhotoReflectance(const TexelFootprint& fp, const glm::vec3& h, float d_h,
+                             float exponent, const SurfacePoint& s) const {
     return Blend(fp, h, exponent, [&](const Observation& sample, const glm::vec3& h_i) {
       return SampleReflectance(sample, h_i, s.n, s.material, d_h);
     });
@@ -257,10 +256,10 @@ struct Renderer::Impl {
       return irradiance * EvalBrdf(s.material, s.n, l, s.v, o.terms);
     }
     const glm::vec3 h = glm::normalize(l + s.v);
+    const float d_h = GgxD(std::max(glm::dot(s.n, h), 0.0f), s.material.alpha);
     const glm::vec3 m =
         o.ibr_lobe_transport
-            ? GgxD(std::max(glm::dot(s.n, h), 0.0f), s.material.alpha) *
-                  PhotoReflectance(fp, h, o.ibr_exponent, s)
+            ? d_h * PhotoReflectance(fp, h, d_h, o.ibr_exponent, s)
             : Blend(fp, h, o.ibr_exponent,
                     [](const Observation& sample, const glm::vec3&) { return sample.radiance; });
     return irradiance * (s.material.diffuse_albedo / float(kPi) +
@@ -338,7 +337,8 @@ struct Renderer::Impl {
     if (o.method != RenderMethod::kIbr) return s;
     SurfacePoint p = s;
     p.material.specular_f0 =
-        glm::max(PhotoReflectance(fp, s.n, o.ibr_exponent, s), glm::vec3(0.0f));
+        glm::max(PhotoReflectance(fp, s.n, GgxD(1.0f, s.material.alpha), o.ibr_exponent, s),
+                 glm::vec3(0.0f));
     return p;
   }
 

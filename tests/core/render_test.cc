@@ -271,12 +271,6 @@ TEST(Render, AreaLightsOnDiffusePlaneMatchClosedForms) {
   }
 }
 
-// A polished plane (F0 0.5, alpha 0.1, no diffuse term) photographed only from 15 degrees either
-// side of the view that renders it: every photo sample sits on the lobe's shoulder (with the
-// flash beside the lens the halfway vector is the view's, and D there is a fiftieth of the
-// peak). Carried along the fitted lobe, the blend finds the peak under the
-// head-on flash; blended as they are (METHOD §4 as written), the samples cannot exceed their
-// own values. Clipped, they still find it.
 // A polished plane (no diffuse) with maps F0 = `map_f0`, photographed by two flash photos
 // only 15 degrees either side of the normal, whose microfacet samples are exact for
 // F0 = `photo_f0`: M_i = photo_f0 D(h_i).
@@ -310,6 +304,12 @@ Bundle PolishedPlaneSeenAt15Degrees(float map_f0, float photo_f0, float alpha) {
   return bundle;
 }
 
+// A polished plane (F0 0.5, alpha 0.1, no diffuse term) photographed only from 15 degrees either
+// side of the view that renders it: every photo sample sits on the lobe's shoulder (with the
+// flash beside the lens the halfway vector is the view's, and D there is a fiftieth of the
+// peak). Carried along the fitted lobe, the blend finds the peak under the
+// head-on flash; blended as they are (METHOD §4 as written), the samples cannot exceed their
+// own values. Clipped, they still find it.
 TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   constexpr float kF0 = 0.5f, kAlpha = 0.1f;
   Bundle bundle = PolishedPlaneSeenAt15Degrees(kF0, kF0, kAlpha);
