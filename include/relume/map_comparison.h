@@ -3,6 +3,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "relume/bundle.h"
 #include "relume/json_io.h"
@@ -19,8 +21,16 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
 // must share the bundle's UV layout (e.g. the bundle was made from a perturbed copy of it).
 Json CompareNormals(const Bundle& bundle, const Mesh& truth_mesh, int min_photos = 3);
 
-// The truth maps resampled onto the bundle's atlas (the fitted normal and error maps are kept),
-// so `evaluate --maps truth` separates the fit's error from the renderer's.
-MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps);
+// The material roles truth/maps/ can stand in for, in the bundle manifest's names.
+inline const std::vector<std::string>& TruthMapRoles() {
+  static const std::vector<std::string> roles = {"diffuse_albedo", "specular_f0", "ggx_alpha"};
+  return roles;
+}
+
+// The bundle's maps with those of `roles` (a subset of TruthMapRoles()) replaced by the truth
+// maps resampled onto its atlas; the fitted normal and error maps are kept. `evaluate --maps
+// truth` separates the fit's error from the renderer's, and a subset says which map costs it.
+MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps,
+                              const std::vector<std::string>& roles = TruthMapRoles());
 
 }  // namespace relume

@@ -54,20 +54,30 @@ constexpr float kConfident = 0.5f;  // the split of the confidence breakdown
 
 }  // namespace
 
-MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps) {
-  const Image diffuse = ReadImage(truth_maps / "diffuse_albedo.exr", true);
-  const Image f0 = ReadImage(truth_maps / "specular_f0.exr", true);
-  const Image alpha = ReadImage(truth_maps / "ggx_alpha.exr", true);
+MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps,
+                              const std::vector<std::string>& roles) {
+  for (const std::string& role : roles) {
+    if (std::find(TruthMapRoles().begin(), TruthMapRoles().end(), role) == TruthMapRoles().end()) {
+      Fail("truth maps: no role '{}' (diffuse_albedo, specular_f0, ggx_alpha)", role);
+    }
+  }
   MaterialMaps maps = bundle.maps;
   const int res = bundle.atlas.resolution;
-  for (uint32_t texel : bundle.atlas.texel_of_index) {
-    const int x = int(texel % res), y = int(texel / res);
-    const glm::vec2 pd = TexelInMap(x, y, res, diffuse), pf = TexelInMap(x, y, res, f0);
-    const glm::vec2 pa = TexelInMap(x, y, res, alpha);
-    maps.diffuse_albedo.SetRgb(x, y, diffuse.BilinearRgb(pd.x, pd.y));
-    maps.specular_f0.SetRgb(x, y, f0.BilinearRgb(pf.x, pf.y));
-    maps.ggx_alpha.At(x, y, 0) = alpha.Bilinear(pa.x, pa.y, 0);
-  }
+  // Each role's truth map, resampled at the atlas's texel centres into the bundle's map.
+  auto replace = [&](const std::string& role, Image& target) {
+    if (std::find(roles.begin(), roles.end(), role) == roles.end()) return;
+    const Image truth = ReadImage(truth_maps / (role + ".exr"), true);
+    for (uint32_t texel : bundle.atlas.texel_of_index) {
+      const int x = int(texel % res), y = int(texel / res);
+      const glm::vec2 p = TexelInMap(x, y, res, truth);
+      for (int c = 0; c < target.channels; ++c) {
+        target.At(x, y, c) = truth.Bilinear(p.x, p.y, std::min(c, truth.channels - 1));
+      }
+    }
+  };
+  replace("diffuse_albedo", maps.diffuse_albedo);
+  replace("specular_f0", maps.specular_f0);
+  replace("ggx_alpha", maps.ggx_alpha);
   return maps;
 }
 

@@ -19,7 +19,7 @@
 
 int main(int argc, char** argv) {
   std::string bundle_dir, truth_dir, out_dir;
-  std::string maps_source = "fitted";
+  std::vector<std::string> maps_source = {"fitted"};
   std::vector<std::string> light_types;
   relume::RenderFlags flags = relume::RenderFlags::ForMeasurement();
   return relume::StageMain("evaluate", argc, argv, [&](CLI::App& app) {
@@ -27,8 +27,10 @@ int main(int argc, char** argv) {
     app.add_option("--truth", truth_dir, "A synthetic shoot's truth/ folder")->required();
     app.add_option("--out", out_dir, "Output folder")->required();
     app.add_option("--maps", maps_source,
-                   "fitted, or truth: render with truth/maps/ in place of the fitted maps")
-        ->check(CLI::IsMember({"fitted", "truth"}))
+                   "fitted; truth: render with truth/maps/ in place of the fitted maps; or the "
+                   "roles to take from truth/maps/ (diffuse_albedo,specular_f0,ggx_alpha), the "
+                   "others fitted")
+        ->delimiter(',')
         ->capture_default_str();
     app.add_option("--light-types", light_types,
                    "Render only lights of these types (flash, point, area, environment); "
@@ -39,7 +41,10 @@ int main(int argc, char** argv) {
     const relume::RenderOptions options = flags.Resolve();
     const relume::fs::path truth(truth_dir), out(out_dir);
     relume::Bundle bundle = relume::ReadBundle(bundle_dir);
-    if (maps_source == "truth") bundle.maps = relume::TruthMapsOnAtlas(bundle, truth / "maps");
+    // "truth" is every role; the list is validated before any rendering starts.
+    const bool fitted_maps = maps_source == std::vector<std::string>{"fitted"};
+    if (maps_source == std::vector<std::string>{"truth"}) maps_source = relume::TruthMapRoles();
+    if (!fitted_maps) bundle.maps = relume::TruthMapsOnAtlas(bundle, truth / "maps", maps_source);
     const relume::CameraSet views = relume::ReadCamerasJson(truth / "eval" / "cameras.json");
     std::vector<relume::Light> lights = relume::ReadLights(truth / "eval" / "lights.json");
     if (!light_types.empty()) {
@@ -93,11 +98,16 @@ int main(int argc, char** argv) {
       spdlog::info("mean over {:<12} PSNR-L {:.2f} dB  PSNR-H {:.2f} dB  SSIM {:.4f}", type,
                    l / n, h / n, s / n);
     }
-    relume::Json metrics = {{"method", flags.method}, {"render_options", flags.ToJson()},
-                            {"bundle", bundle_dir}, {"truth", truth_dir}, {"maps_source", maps_source},
-                            {"mask", "alpha >= 0.5 of <view>_flash.exr"},
-                            {"images", images}, {"means_by_light_type", means}};
-    if (maps_source == "fitted" && relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
+    relume::Json metrics = {
+        {"method", flags.method},
+        {"render_options", flags.ToJson()},
+        {"bundle", bundle_dir},
+        {"truth", truth_dir},
+        {"maps_source", fitted_maps ? relume::Json("fitted") : relume::Json(maps_source)},
+        {"mask", "alpha >= 0.5 of <view>_flash.exr"},
+        {"images", images},
+        {"means_by_light_type", means}};
+    if (fitted_maps && relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
       metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps");
       spdlog::info("maps: {}", metrics["maps"].dump());
     }

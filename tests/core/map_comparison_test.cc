@@ -91,5 +91,26 @@ TEST(MapComparison, TexelsSeenByTooFewPhotosAreRefused) {
   EXPECT_ANY_THROW(CompareWithTruthMaps(b, truth, 5));
 }
 
+TEST(MapComparison, TruthMapsReplaceOnlyTheRolesAskedFor) {
+  const std::filesystem::path truth = WriteTruthMaps("map_comparison_roles");
+  const Bundle b = QuadBundle();
+  const uint32_t left = b.atlas.texel_of_index.front();
+  const int x = int(left % kRes), y = int(left / kRes);
+  ASSERT_LT(x, kRes / 2);  // a dielectric texel of the truth
+
+  const MaterialMaps alpha_only = TruthMapsOnAtlas(b, truth, {"ggx_alpha"});
+  EXPECT_NEAR(alpha_only.ggx_alpha.At(x, y, 0), 0.3f, 1e-6f);
+  EXPECT_NEAR(alpha_only.diffuse_albedo.Rgb(x, y).x, 0.51f, 1e-6f);  // fitted, kept
+
+  const MaterialMaps all = TruthMapsOnAtlas(b, truth);
+  EXPECT_NEAR(all.diffuse_albedo.Rgb(x, y).y, 0.5f, 1e-6f);
+  EXPECT_NEAR(all.specular_f0.Rgb(x, y).z, 0.04f, 1e-6f);
+  // The metal half's F0 comes through on the right.
+  const uint32_t right = b.atlas.texel_of_index.back();
+  EXPECT_NEAR(all.specular_f0.Rgb(int(right % kRes), int(right / kRes)).x, 0.9f, 1e-6f);
+
+  EXPECT_ANY_THROW(TruthMapsOnAtlas(b, truth, {"normal"}));
+}
+
 }  // namespace
 }  // namespace relume
