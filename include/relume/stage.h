@@ -62,6 +62,20 @@ class WorkspaceLock {
   int fd_ = -1;
 };
 
+// WS/.run-lock: held by `relume run` from start to end, so that a second run cannot slip in
+// between two of its stages, each of which takes WS/.lock in turn. A workspace whose run lock
+// is held is an error naming it.
+class RunLock {
+ public:
+  explicit RunLock(const fs::path& workspace);
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 // Restores WS/<stage>/ from an interrupted swap and deletes stale staging folders and the
 // temporary files of writes that never finished (another process's; call it under the lock).
 void RecoverWorkspace(const fs::path& workspace);

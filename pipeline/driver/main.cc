@@ -69,9 +69,11 @@ std::string ExplainStrayArguments(const std::vector<std::string>& stray) {
 
 int RunPipeline(relume::RunOptions options) {
   options.Check();
+  // Held to the end: a second run on this workspace stops here, even between two stages.
+  const relume::RunLock run_lock(options.workspace);
   {
     // The driver's own files are written under the workspace lock, which each stage then
-    // takes in turn: a second run on the same workspace stops here, and a run killed while
+    // takes in turn: a stage run on its own stops the run here, and a run killed while
     // writing leaves nothing the next one keeps.
     const relume::WorkspaceLock lock(options.workspace);
     const relume::Json options_of =

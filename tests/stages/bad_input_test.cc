@@ -341,7 +341,7 @@ TEST_F(BadInputTest, ReadOnlyWorkspace) {
                     fs::perm_options::remove);
   }
   const Result r = RelumeRun({"--to", "bake", "--force"});
-  ExpectFailure(r, (ws_ / ".lock").string());
+  ExpectFailure(r, (ws_ / ".run-lock").string());  // the first lock relume run takes
   EXPECT_TRUE(Mentions(r, "read-only")) << r.output;
   ExpectIntactFrom("sfm");
 }

@@ -79,5 +79,23 @@ TEST(WorkspaceLock, ASecondWriterIsRefusedUntilTheFirstLetsGo) {
   fs::remove_all(ws);
 }
 
+// relume run releases WS/.lock between its stages; its run lock keeps a second run out there.
+TEST(WorkspaceLock, ASecondRunIsRefusedWhileTheFirstHoldsItsRunLock) {
+  const fs::path ws = testing::TempDir("workspace-lock-run");
+  {
+    const RunLock first(ws);
+    EXPECT_THROW(RunLock{ws}, Error);
+    EXPECT_NO_THROW(WorkspaceLock{ws}) << "a stage of the run takes the workspace lock";
+    const testing::Result run = testing::Exec(
+        "relume", {"run", (testing::SampleShoot() / "shoot").string(), "-w", ws.string()}, ws);
+    EXPECT_NE(run.status, 0) << run.output;
+    EXPECT_NE(run.output.find("in use by another relume run"), std::string::npos) << run.output;
+    EXPECT_NE(run.output.find(ws.string()), std::string::npos) << run.output;
+    EXPECT_FALSE(fs::exists(ws / "config.toml"));
+  }
+  EXPECT_NO_THROW(RunLock{ws});
+  fs::remove_all(ws);
+}
+
 }  // namespace
 }  // namespace relume
