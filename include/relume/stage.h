@@ -48,32 +48,33 @@ class StageRun {
   std::chrono::steady_clock::time_point start_;
 };
 
-// WS/.lock: one relume process writes to a workspace at a time, and the lock dies with it.
-// Taking it creates the workspace and recovers it from an interrupted run (RecoverWorkspace);
-// a workspace already locked is an error naming it.
-class WorkspaceLock {
+// An exclusive flock on the file WS/`name`, taken on construction (creating the workspace) and
+// released with the object or its process; one already held is an error naming the workspace
+// and `holder`.
+class WorkspaceFileLock {
  public:
-  explicit WorkspaceLock(const fs::path& workspace);
-  ~WorkspaceLock();
-  WorkspaceLock(const WorkspaceLock&) = delete;
-  WorkspaceLock& operator=(const WorkspaceLock&) = delete;
+  WorkspaceFileLock(const fs::path& workspace, const char* name, const char* holder);
+  ~WorkspaceFileLock();
+  WorkspaceFileLock(const WorkspaceFileLock&) = delete;
+  WorkspaceFileLock& operator=(const WorkspaceFileLock&) = delete;
 
  private:
   int fd_ = -1;
 };
 
-// WS/.run-lock: held by `relume run` from start to end, so that a second run cannot slip in
-// between two of its stages, each of which takes WS/.lock in turn. A workspace whose run lock
-// is held is an error naming it.
-class RunLock {
+// WS/.lock: one relume process writes to a workspace at a time. Taking it also recovers the
+// workspace from an interrupted run (RecoverWorkspace).
+class WorkspaceLock : public WorkspaceFileLock {
  public:
-  explicit RunLock(const fs::path& workspace);
-  ~RunLock();
-  RunLock(const RunLock&) = delete;
-  RunLock& operator=(const RunLock&) = delete;
+  explicit WorkspaceLock(const fs::path& workspace);
+};
 
- private:
-  int fd_ = -1;
+// WS/.run-lock: held by `relume run` from start to end, so that a second run cannot slip in
+// between two of its stages, each of which takes WS/.lock in turn.
+class RunLock : public WorkspaceFileLock {
+ public:
+  explicit RunLock(const fs::path& workspace)
+      : WorkspaceFileLock(workspace, ".run-lock", "relume run") {}
 };
 
 // Restores WS/<stage>/ from an interrupted swap and deletes stale staging folders and the

@@ -77,36 +77,26 @@ std::unique_ptr<WorkspaceLock> g_stage_lock;
 
 }  // namespace
 
-namespace {
-
-// An exclusive flock on WS/`name`, created with the workspace; fails naming `holder`.
-int TakeLockFile(const fs::path& workspace, const char* name, const char* holder) {
+WorkspaceFileLock::WorkspaceFileLock(const fs::path& workspace, const char* name,
+                                     const char* holder) {
   std::error_code ec;
   fs::create_directories(workspace, ec);
   if (ec) Fail("{}: cannot create the workspace: {}", workspace.string(), ec.message());
   const fs::path lock = workspace / name;
-  const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) Fail("{}: cannot create the workspace lock (read-only workspace?)", lock.string());
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    ::close(fd);
+  fd_ = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) Fail("{}: cannot create the workspace lock (read-only workspace?)", lock.string());
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
     Fail("{}: the workspace is in use by another {}", workspace.string(), holder);
   }
-  return fd;
 }
 
-}  // namespace
+WorkspaceFileLock::~WorkspaceFileLock() { ::close(fd_); }
 
 WorkspaceLock::WorkspaceLock(const fs::path& workspace)
-    : fd_(TakeLockFile(workspace, ".lock", "relume process")) {
+    : WorkspaceFileLock(workspace, ".lock", "relume process") {
   RecoverWorkspace(workspace);
 }
-
-WorkspaceLock::~WorkspaceLock() { ::close(fd_); }
-
-RunLock::RunLock(const fs::path& workspace)
-    : fd_(TakeLockFile(workspace, ".run-lock", "relume run")) {}
-
-RunLock::~RunLock() { ::close(fd_); }
 
 void RecoverWorkspace(const fs::path& workspace) {
   std::error_code ec;
