@@ -26,6 +26,9 @@ struct ReportOptions {
   // vectors within a narrower cone (half-angle, degrees), are too few for reliable relighting.
   int coverage_min_photos = 5;
   double coverage_min_spread_deg = 10.0;
+  // A texel no photo saw with its halfway vector within this angle of the normal has had its
+  // highlight only guessed at.
+  double coverage_peak_deg = 20.0;
 
   void Check() const;
 };

@@ -25,6 +25,9 @@ void ReportOptions::Check() const {
   if (!(coverage_min_spread_deg >= 0 && coverage_min_spread_deg < 90)) {
     Fail("--coverage-min-spread must be in [0, 90) degrees");
   }
+  if (!(coverage_peak_deg > 0 && coverage_peak_deg < 90)) {
+    Fail("--coverage-peak must be in (0, 90) degrees");
+  }
 }
 
 namespace {

@@ -5,6 +5,7 @@
 
 #include <spdlog/fmt/fmt.h>
 #include <tbb/parallel_for.h>
+#include <glm/gtc/matrix_access.hpp>
 
 #include "relume/report.h"
 #include "relume/report_images.h"
@@ -131,8 +132,10 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
 
   // Per texel: photos that see it, and the half-angle of the cone around their mean halfway
   // vector that holds them all (how much of the specular lobe the photos sample).
+  // And the angle between the normal and the halfway vector closest to it: how near any photo
+  // came to the texel's specular highlight.
   const size_t n = atlas.Count();
-  std::vector<float> count(n), spread(n), flag(n);
+  std::vector<float> count(n), spread(n), flag(n), peak(n, 90.0f);
   const int min_photos = ctx.options.coverage_min_photos;
   const float min_spread = float(ctx.options.coverage_min_spread_deg);
   tbb::parallel_for(size_t(0), n, [&](size_t t) {
@@ -140,10 +143,13 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
     const size_t m = samples.CountAt(t);
     std::vector<glm::vec3> h(m);
     glm::vec3 mean(0.0f);
+    float max_n_dot_h = 0.0f;
     for (size_t i = 0; i < m; ++i) {
       h[i] = ObservationGeometry(atlas.positions[t], atlas.normals[t], photos[obs[i].photo]).h;
       mean += h[i];
+      max_n_dot_h = std::max(max_n_dot_h, glm::dot(h[i], atlas.normals[t]));
     }
+    if (m > 0) peak[t] = float(std::acos(std::min(max_n_dot_h, 1.0f)) * 180.0 / kPiD);
     float cone = 0.0f;
     if (m > 1 && glm::length(mean) > 1e-6f) {
       mean = glm::normalize(mean);
@@ -155,8 +161,15 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
     spread[t] = cone;
     flag[t] = (int(m) < min_photos || cone < min_spread) ? 1.0f : 0.0f;
   });
-  std::vector<double> counts, spreads;
-  size_t flagged = 0, unseen = 0, surface = 0;
+  // The photographers' up: the mean of the cameras' up axes (OpenCV's -y), to say which way
+  // the texels never seen near their highlight face.
+  glm::dvec3 up(0.0);
+  for (const Camera& camera : ctx.cameras->cameras) up -= glm::row(camera.R, 1);
+  if (glm::length(up) > 1e-9) up = glm::normalize(up);
+  const float peak_limit = float(ctx.options.coverage_peak_deg);
+  std::vector<double> counts, spreads, peaks;
+  size_t flagged = 0, unseen = 0, surface = 0, peak_unseen = 0;
+  double peak_unseen_up = 0;  // sum of their normals' sine of elevation
   for (size_t t = 0; t < n; ++t) {
     if (!atlas.inside[t]) continue;
     ++surface;
@@ -164,16 +177,29 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
     spreads.push_back(spread[t]);
     flagged += flag[t] > 0.5f;
     unseen += count[t] == 0;
+    if (count[t] == 0) continue;
+    peaks.push_back(peak[t]);
+    if (peak[t] > peak_limit) {
+      ++peak_unseen;
+      peak_unseen_up += glm::dot(glm::dvec3(atlas.normals[t]), up);
+    }
   }
+  const double peak_fraction = surface ? double(peak_unseen) / double(surface) : 0.0;
+  const double peak_elevation =
+      peak_unseen
+          ? std::asin(std::clamp(peak_unseen_up / double(peak_unseen), -1.0, 1.0)) * 180.0 / kPiD
+          : 0.0;
   const double max_count = std::max(1.0, Percentile(counts, 0.99));
   const Image count_map = report::AtlasScalarImage(atlas, count, 0.0f, float(max_count));
   const Image spread_map = report::AtlasScalarImage(atlas, spread, 0.0f, 90.0f);
+  const Image peak_map = report::AtlasScalarImage(atlas, peak, 0.0f, 90.0f);
   // Flags: 0 = fine (ramp top, yellow-green), 1 = under-sampled (ramp bottom, dark purple).
   std::vector<float> flag_display(n);
   for (size_t t = 0; t < n; ++t) flag_display[t] = flag[t] > 0.5f ? 0.0f : 0.8f;
   const Image flag_map = report::AtlasScalarImage(atlas, flag_display, 0.0f, 1.0f);
   report::WriteDisplayPng(ctx.out / "coverage_photos.png", count_map);
   report::WriteDisplayPng(ctx.out / "coverage_spread.png", spread_map);
+  report::WriteDisplayPng(ctx.out / "coverage_peak.png", peak_map);
   report::WriteDisplayPng(ctx.out / "coverage_flags.png", flag_map);
 
   const double fraction = surface ? double(flagged) / double(surface) : 0.0;
@@ -187,7 +213,15 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
                     Num(Percentile(spreads, 0.05), 1))},
        {"seen by no photo",
         fmt::format("{} texels ({} %)", unseen, Num(surface ? 100.0 * unseen / surface : 0.0, 1))},
-       {"under-sampled", fmt::format("{} texels ({} %)", flagged, Num(100.0 * fraction, 1))}});
+       {"under-sampled", fmt::format("{} texels ({} %)", flagged, Num(100.0 * fraction, 1))},
+       {"closest halfway vector to the normal",
+        fmt::format("median {}&deg;, 95th percentile {}&deg;", Num(Percentile(peaks, 0.5), 1),
+                    Num(Percentile(peaks, 0.95), 1))},
+       {"highlight never seen",
+        fmt::format("{} texels ({} %) seen by photos, none within {}&deg; of the highlight; "
+                    "they face {}&deg; {} the photos' horizon on average",
+                    peak_unseen, Num(100.0 * peak_fraction, 1), Num(peak_limit, 0),
+                    Num(std::abs(peak_elevation), 0), peak_elevation < 0 ? "below" : "above")}});
   const std::string rule = fmt::format(
       "A texel is flagged under-sampled when fewer than {} photos see it or their halfway "
       "vectors lie within a cone narrower than {}&deg; (half-angle). The paper warns that even "
@@ -201,6 +235,15 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
                                     "relighting (dark in the maps below).",
                                     Num(100.0 * fraction, 1)));
   }
+  if (peak_fraction > 0.05) {
+    s.html += report::Warning(fmt::format(
+        "{} % of the surface was never photographed within {}&deg; of its specular highlight; "
+        "its gloss (F0 and roughness) is inferred from the highlight's tail and from "
+        "neighbouring texels. It faces {}&deg; {} the photos' horizon on average: photos from "
+        "{} would see it.",
+        Num(100.0 * peak_fraction, 1), Num(peak_limit, 0), Num(std::abs(peak_elevation), 0),
+        peak_elevation < 0 ? "below" : "above", peak_elevation < 0 ? "lower down" : "higher up"));
+  }
   s.html += "<p>" + rule + "</p>";
   s.html += report::Figure("coverage_photos.png",
                            fmt::format("Photos per texel on the atlas (0 to {:.0f}, colour ramp "
@@ -211,6 +254,10 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
                            "Halfway-vector cone half-angle per texel (0 to 90 degrees)", 384);
   s.html += report::Figure("coverage_flags.png",
                            "Under-sampled texels (dark purple) and well-sampled ones (green)", 384);
+  s.html += report::Figure("coverage_peak.png",
+                           "Angle between the normal and the closest halfway vector per texel "
+                           "(0 to 90 degrees): how near a photo came to its highlight",
+                           384);
   const Mesh mesh = ReadMesh(ctx.Stage("mesh") / "mesh.obj");
   int k = 0;
   for (const Camera* view : ViewCameras(ctx)) {
@@ -236,7 +283,12 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
            {"median_photos", Percentile(counts, 0.5)},
            {"median_cone_deg", Percentile(spreads, 0.5)},
            {"min_photos", min_photos},
-           {"min_spread_deg", min_spread}};
+           {"min_spread_deg", min_spread},
+           {"median_peak_angle_deg", Percentile(peaks, 0.5)},
+           {"peak_limit_deg", peak_limit},
+           {"peak_unseen_texels", peak_unseen},
+           {"peak_unseen_fraction", peak_fraction},
+           {"peak_unseen_mean_elevation_deg", peak_elevation}};
   return s;
 }
 

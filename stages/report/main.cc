@@ -30,6 +30,10 @@ int main(int argc, char** argv) {
     app.add_option("--coverage-min-spread", options.coverage_min_spread_deg,
                    "Texels whose halfway vectors lie in a narrower cone (degrees) are flagged")
         ->capture_default_str();
+    app.add_option("--coverage-peak", options.coverage_peak_deg,
+                   "Texels no photo saw with its halfway vector within this angle (degrees) of "
+                   "the normal are counted as never seen near their highlight")
+        ->capture_default_str();
     app.add_flag("--force", force, "Rerun even when up to date");
   }, [&] {
     options.workspace = workspace;
@@ -43,13 +47,14 @@ int main(int argc, char** argv) {
       if (relume::fs::exists(ws / folder / "record.json")) inputs.push_back(ws / folder);
     }
     if (!shoot.empty()) inputs.push_back(relume::fs::path(shoot) / "images");
-    const relume::Json params = {
-        {"shoot", shoot}, {"thumbnail_width", options.thumbnail_width},
-        {"render_width", options.render_width},
-        {"prediction_max_size", options.prediction_max_size},
-        {"pixel_samples", options.pixel_samples},
-        {"coverage_min_photos", options.coverage_min_photos},
-        {"coverage_min_spread_deg", options.coverage_min_spread_deg}};
+    const relume::Json params = {{"shoot", shoot},
+                                 {"thumbnail_width", options.thumbnail_width},
+                                 {"render_width", options.render_width},
+                                 {"prediction_max_size", options.prediction_max_size},
+                                 {"pixel_samples", options.pixel_samples},
+                                 {"coverage_min_photos", options.coverage_min_photos},
+                                 {"coverage_min_spread_deg", options.coverage_min_spread_deg},
+                                 {"coverage_peak_deg", options.coverage_peak_deg}};
     relume::StageRun run(ws, "report", params, inputs);
     if (!force && run.UpToDate()) {
       spdlog::info("report is up to date; skipping (use --force to rerun)");

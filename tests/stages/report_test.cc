@@ -117,6 +117,13 @@ TEST(Report, NumbersFromHeldOutPhotos) {
   const double flagged = coverage["under_sampled_fraction"];
   EXPECT_GE(flagged, 0.0);
   EXPECT_LT(flagged, 0.5);  // the sample shoot surrounds the object
+  // Most texels had a photo near their highlight; those that had none face the floor, which
+  // photos taken from above never see in the mirror direction.
+  EXPECT_LT(coverage["median_peak_angle_deg"].get<double>(), 20.0);
+  const double peak_unseen = coverage["peak_unseen_fraction"];
+  EXPECT_GT(peak_unseen, 0.0);
+  EXPECT_LT(peak_unseen, 0.5);
+  EXPECT_LT(coverage["peak_unseen_mean_elevation_deg"].get<double>(), -10.0);
 
   EXPECT_TRUE(report["fit"]["available"].get<bool>());
   EXPECT_GT(report["fit"]["maps"]["diffuse_albedo"]["texels"].get<int>(), 1000);
