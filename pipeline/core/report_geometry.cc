@@ -237,9 +237,9 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
   }
   if (peak_fraction > 0.05) {
     s.html += report::Warning(fmt::format(
-        "{} % of the surface was never photographed within {}&deg; of its specular highlight; "
+        "{} % of the surface was never photographed within {}° of its specular highlight; "
         "its gloss (F0 and roughness) is inferred from the highlight's tail and from "
-        "neighbouring texels. It faces {}&deg; {} the photos' horizon on average: photos from "
+        "neighbouring texels. It faces {}° {} the photos' horizon on average: photos from "
         "{} would see it.",
         Num(100.0 * peak_fraction, 1), Num(peak_limit, 0), Num(std::abs(peak_elevation), 0),
         peak_elevation < 0 ? "below" : "above", peak_elevation < 0 ? "lower down" : "higher up"));
