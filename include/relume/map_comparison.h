@@ -22,10 +22,7 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
 Json CompareNormals(const Bundle& bundle, const Mesh& truth_mesh, int min_photos = 3);
 
 // The material roles truth/maps/ can stand in for, in the bundle manifest's names.
-inline const std::vector<std::string>& TruthMapRoles() {
-  static const std::vector<std::string> roles = {"diffuse_albedo", "specular_f0", "ggx_alpha"};
-  return roles;
-}
+const std::vector<std::string>& TruthMapRoles();
 
 // The bundle's maps with those of `roles` (a subset of TruthMapRoles()) replaced by the truth
 // maps resampled onto its atlas; the fitted normal and error maps are kept. `evaluate --maps

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include <spdlog/fmt/ranges.h>
+
 #include "relume/error.h"
 #include "relume/statistics.h"
 
@@ -52,21 +54,40 @@ struct SpecularErrors {
 
 constexpr float kConfident = 0.5f;  // the split of the confidence breakdown
 
+// The maps truth/maps/ holds, by the bundle manifest's role names.
+struct TruthMap {
+  const char* role;
+  Image MaterialMaps::*image;
+};
+constexpr TruthMap kTruthMaps[] = {{"diffuse_albedo", &MaterialMaps::diffuse_albedo},
+                                   {"specular_f0", &MaterialMaps::specular_f0},
+                                   {"ggx_alpha", &MaterialMaps::ggx_alpha}};
+
 }  // namespace
+
+const std::vector<std::string>& TruthMapRoles() {
+  static const std::vector<std::string> roles = [] {
+    std::vector<std::string> names;
+    for (const TruthMap& map : kTruthMaps) names.emplace_back(map.role);
+    return names;
+  }();
+  return roles;
+}
 
 MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps,
                               const std::vector<std::string>& roles) {
   for (const std::string& role : roles) {
     if (std::find(TruthMapRoles().begin(), TruthMapRoles().end(), role) == TruthMapRoles().end()) {
-      Fail("truth maps: no role '{}' (diffuse_albedo, specular_f0, ggx_alpha)", role);
+      Fail("truth maps: no role '{}' ({})", role, fmt::join(TruthMapRoles(), ", "));
     }
   }
   MaterialMaps maps = bundle.maps;
   const int res = bundle.atlas.resolution;
-  // Each role's truth map, resampled at the atlas's texel centres into the bundle's map.
-  auto replace = [&](const std::string& role, Image& target) {
-    if (std::find(roles.begin(), roles.end(), role) == roles.end()) return;
-    const Image truth = ReadImage(truth_maps / (role + ".exr"), true);
+  // Each role asked for: its truth map resampled at the atlas's texel centres.
+  for (const TruthMap& map : kTruthMaps) {
+    if (std::find(roles.begin(), roles.end(), map.role) == roles.end()) continue;
+    const Image truth = ReadImage(truth_maps / (std::string(map.role) + ".exr"), true);
+    Image& target = maps.*map.image;
     for (uint32_t texel : bundle.atlas.texel_of_index) {
       const int x = int(texel % res), y = int(texel / res);
       const glm::vec2 p = TexelInMap(x, y, res, truth);
@@ -74,10 +95,7 @@ MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path&
         target.At(x, y, c) = truth.Bilinear(p.x, p.y, std::min(c, truth.channels - 1));
       }
     }
-  };
-  replace("diffuse_albedo", maps.diffuse_albedo);
-  replace("specular_f0", maps.specular_f0);
-  replace("ggx_alpha", maps.ggx_alpha);
+  }
   return maps;
 }
 

@@ -145,9 +145,11 @@ report::Section CoverageSection(const ReportContext& ctx, Json* json) {
     glm::vec3 mean(0.0f);
     float max_n_dot_h = 0.0f;
     for (size_t i = 0; i < m; ++i) {
-      h[i] = ObservationGeometry(atlas.positions[t], atlas.normals[t], photos[obs[i].photo]).h;
+      const SampleGeometry g =
+          ObservationGeometry(atlas.positions[t], atlas.normals[t], photos[obs[i].photo]);
+      h[i] = g.h;
       mean += h[i];
-      max_n_dot_h = std::max(max_n_dot_h, glm::dot(h[i], atlas.normals[t]));
+      max_n_dot_h = std::max(max_n_dot_h, g.n_dot_h);
     }
     if (m > 0) peak[t] = float(std::acos(std::min(max_n_dot_h, 1.0f)) * 180.0 / kPiD);
     float cone = 0.0f;
