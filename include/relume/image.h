@@ -37,10 +37,15 @@ float LinearToSrgb(float v);
 // One value of a PNG/JPEG: 8-bit sRGB of the clipped linear value (alpha: linear).
 uint8_t EncodeSrgb8(float linear, bool is_alpha = false);
 
+// Photo::saturated and Observation::saturated: every channel clipped.
+constexpr uint8_t kAllChannelsClipped = 7;
+
 // A photo as the pipeline sees it: linear radiance, plus which pixels were clipped.
 struct Photo {
   Image linear;                    // RGB, linear
-  std::vector<uint8_t> saturated;  // 1 where any channel reached the top of the encoding
+  // Per pixel, bit c set where channel c reached the top of the encoding (a grey photo sets
+  // all three): a highlight on a blue glaze clips blue long before red.
+  std::vector<uint8_t> saturated;
 };
 
 // Reads any image OpenImageIO reads. 8-bit and 16-bit files are treated as sRGB-encoded

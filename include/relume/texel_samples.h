@@ -38,7 +38,8 @@ inline glm::vec2 UvToTexel(const glm::vec2& uv, int resolution) {
 struct Observation {
   uint32_t photo = 0;
   glm::vec3 radiance{0.0f};  // linear; for the IBR stack: the microfacet sample M_i
-  // The photo clipped here: the true radiance is at least `radiance` (a censored sample).
+  // Bit c set: the photo clipped channel c here, whose true radiance is then at least
+  // `radiance[c]` (a censored sample); kAllChannelsClipped: all three.
   uint32_t saturated = 0;
 };
 

@@ -68,7 +68,7 @@ struct FitSample {
   float n_dot_l, n_dot_v, n_dot_h;
   glm::vec3 radiance;
   float weight;        // 1 / expected noise scale of this measurement
-  bool censored;       // clipped: only a prediction below the reading is an error
+  uint32_t censored;   // bit c: channel c clipped, only a prediction below it is an error
   glm::vec3 l, v, h;   // unit directions to the flash and camera, and their halfway vector
   float e_over_r2;     // E / r^2
   glm::vec3 indirect;  // flash irradiance off the rest of the object (lights the diffuse term)
@@ -94,7 +94,7 @@ void TangentFrame(const glm::vec3& n, glm::vec3* t1, glm::vec3* t2) {
 template <typename T>
 T Residual(const T& predicted, const FitSample& s, int c) {
   T diff = predicted - T(s.radiance[c]);
-  if (s.censored && diff > T(0)) diff = T(0);
+  if (((s.censored >> c) & 1u) != 0 && diff > T(0)) diff = T(0);
   return diff * T(s.weight);
 }
 
@@ -241,9 +241,9 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
   for (size_t i = 0; i < samples.size(); ++i) {
     const FitSample& s = samples[i];
     lobes[i] = Lobe(s, alpha, smith_g);
-    if (s.censored) continue;
     const double a = s.irradiance * lobes[i] * s.weight;
     for (int c = 0; c < 3; ++c) {
+      if (((s.censored >> c) & 1u) != 0) continue;
       const double b =
           (s.radiance[c] - (s.irradiance + s.indirect[c]) * prior.diffuse[c] / kPi) * s.weight;
       num[c] += a * b;
@@ -336,7 +336,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
                        std::max(g.n_dot_h, 0.0f), obs[i].radiance,
                        std::pow(g.n_dot_v, options.view_weight_exponent) /
                            (options.noise_floor + options.noise_relative * luminance),
-                       obs[i].saturated != 0, g.l, g.v, g.h, float(flash_intensity / g.r2),
+                       obs[i].saturated, g.l, g.v, g.h, float(flash_intensity / g.r2),
                        indirect ? indirect[i] : glm::vec3(0.0f)});
   }
   TexelFit fit;

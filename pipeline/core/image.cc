@@ -273,13 +273,16 @@ Photo ReadPhoto(const fs::path& path) {
   for (size_t p = 0; p < pixel_count; ++p) {
     const size_t base = p * raw.channels;
     float* out = &photo.linear.pixels[p * 3];
-    bool clipped = false;
+    uint8_t clipped = 0;
     for (int c = 0; c < colour; ++c) {
-      clipped |= EncodedValue(raw, base + c) >= top;
+      if (EncodedValue(raw, base + c) >= top) clipped |= uint8_t(1u << c);
       out[c] = LinearValue(raw, base + c, false);
     }
-    if (colour == 1) out[1] = out[2] = out[0];
-    photo.saturated[p] = clipped ? 1 : 0;
+    if (colour == 1) {
+      out[1] = out[2] = out[0];
+      clipped = clipped ? kAllChannelsClipped : 0;
+    }
+    photo.saturated[p] = clipped;
   }
   return photo;
 }

@@ -186,15 +186,19 @@ struct Renderer::Impl {
   // What one photo's sample says of the texel's specular reflectance along the fitted lobe:
   // M_i / D(h_i), F0 and whatever the model leaves out, as the photo measured it. Carried to
   // a halfway vector where D is `d_target`, a sample far down the lobe's tail (D(h_i) under
-  // 1/256 of that) would blow up its noise: there the fitted F0 stands in. A clipped photo's
-  // sample is only a lower bound: at least F0.
+  // 1/256 of that) would blow up its noise: there the fitted F0 stands in. A clipped channel
+  // is only a lower bound: at least F0.
   static glm::vec3 SampleReflectance(const Observation& sample, const glm::vec3& h_i,
                                      const glm::vec3& n, const Material& lobe, float d_target) {
     constexpr float kMaxLobeRatio = 256.0f;
     const float d_i = GgxD(std::max(glm::dot(n, h_i), 0.0f), lobe.alpha);
     if (!(d_i > 0.0f && d_target < kMaxLobeRatio * d_i)) return lobe.specular_f0;
     const glm::vec3 f = sample.radiance / d_i;
-    return sample.saturated ? glm::max(f, lobe.specular_f0) : f;
+    glm::vec3 bounded = f;
+    for (int c = 0; c < 3; ++c) {
+      if (((sample.saturated >> c) & 1u) != 0) bounded[c] = std::max(f[c], lobe.specular_f0[c]);
+    }
+    return bounded;
   }
 
   // The photos' reflectance near halfway vector h, where the fitted lobe's D is `d_h`, blended

@@ -153,15 +153,17 @@ bool InsideMask(const Image& mask, int x, int y, float threshold) {
   return true;
 }
 
-bool NearSaturated(const Photo& photo, int x, int y) {
+// The channels clipped anywhere in the bicubic footprint whose corner is (x, y).
+uint32_t SaturatedChannels(const Photo& photo, int x, int y) {
   const int w = photo.linear.width, h = photo.linear.height;
+  uint32_t channels = 0;
   for (int dy = -1; dy <= 2; ++dy) {
     for (int dx = -1; dx <= 2; ++dx) {
       const int px = std::clamp(x + dx, 0, w - 1), py = std::clamp(y + dy, 0, h - 1);
-      if (photo.saturated[size_t(py) * w + px]) return true;
+      channels |= photo.saturated[size_t(py) * w + px];
     }
   }
-  return false;
+  return channels;
 }
 
 }  // namespace
@@ -239,11 +241,11 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
               ++shadowed_samples;
               continue;
             }
-            const bool clipped = NearSaturated(photo, bx, by);
+            const uint32_t clipped = SaturatedChannels(photo, bx, by);
             const glm::vec3 radiance =
                 float(exposure[p]) *
                 glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
-            local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped ? 1u : 0u}});
+            local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped}});
           }
           std::lock_guard<std::mutex> lock(merge);
           pending.insert(pending.end(), local.begin(), local.end());

@@ -7,6 +7,7 @@
 #include "relume/barycentric.h"
 #include "relume/error.h"
 #include "relume/files.h"
+#include "relume/image.h"
 
 namespace relume {
 namespace {
@@ -45,7 +46,9 @@ class ByteReader {
 };
 
 constexpr char kAtlasMagic[8] = {'R', 'L', 'A', 'T', 'L', 'A', 'S', '1'};
-constexpr char kStackMagic[8] = {'R', 'L', 'S', 'A', 'M', 'P', 'L', '2'};
+constexpr char kStackMagic[8] = {'R', 'L', 'S', 'A', 'M', 'P', 'L', '3'};
+// Version 2 flagged a clipped sample with 1, whichever channels clipped.
+constexpr char kStackMagicV2[8] = {'R', 'L', 'S', 'A', 'M', 'P', 'L', '2'};
 constexpr int kMaxResolution = 16384;
 
 void ReadMagic(ByteReader* reader, const char (&magic)[8], const char* what) {
@@ -162,7 +165,12 @@ SampleStack ReadSampleStack(const std::filesystem::path& path, size_t expected_t
                             uint32_t photo_count) {
   static_assert(sizeof(Observation) == 20, "Observation is stored as 20 bytes");
   ByteReader reader(ReadBinaryFile(path), path.string());
-  ReadMagic(&reader, kStackMagic, "sample stack");
+  char magic[8];
+  reader.Read(magic, 8);
+  const bool version2 = std::memcmp(magic, kStackMagicV2, 8) == 0;
+  if (!version2 && std::memcmp(magic, kStackMagic, 8) != 0) {
+    Fail("{}: not a relume sample stack file", path.string());
+  }
   uint64_t texels = 0, count = 0;
   reader.Read(&texels, 1);
   reader.Read(&count, 1);
@@ -186,9 +194,11 @@ SampleStack ReadSampleStack(const std::filesystem::path& path, size_t expected_t
   stack.obs.resize(count);
   reader.Read(stack.obs.data(), count);
   reader.ExpectEnd();
-  for (const Observation& o : stack.obs) {
+  const uint32_t max_flag = version2 ? 1 : kAllChannelsClipped;
+  for (Observation& o : stack.obs) {
     if (o.photo >= photo_count) Fail("{}: photo index {} out of range", path.string(), o.photo);
-    if (o.saturated > 1) Fail("{}: bad saturation flag", path.string());
+    if (o.saturated > max_flag) Fail("{}: bad saturation flag", path.string());
+    if (version2 && o.saturated) o.saturated = kAllChannelsClipped;
     if (!std::isfinite(o.radiance.x + o.radiance.y + o.radiance.z)) {
       Fail("{}: non-finite sample", path.string());
     }

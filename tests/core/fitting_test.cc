@@ -110,13 +110,15 @@ TEST(FitTexel, RecoversMetal) {
   ExpectRecovered(truth, fit);
 }
 
-// The camera clips: every reading is at most 1, and a clipped one is only a lower bound.
-Synthetic Clip(Synthetic s) {
+// The camera clips at `top`: every reading is at most that, and a clipped channel is only a
+// lower bound.
+Synthetic Clip(Synthetic s, float top = 1.0f) {
   for (Observation& o : s.obs) {
-    const float peak = std::max({o.radiance.x, o.radiance.y, o.radiance.z});
-    if (peak >= 1.0f) {
-      o.radiance = glm::min(o.radiance, glm::vec3(1.0f));
-      o.saturated = 1;
+    for (int c = 0; c < 3; ++c) {
+      if (o.radiance[c] >= top) {
+        o.radiance[c] = top;
+        o.saturated |= 1u << c;
+      }
     }
   }
   return s;
@@ -133,7 +135,7 @@ TEST(FitTexel, ClippedMetalTakesTheMetalHypothesis) {
   truth.alpha = 0.12f;
   const Synthetic s = Clip(MakeTexel(truth, 64));
   int clipped = 0;
-  for (const Observation& o : s.obs) clipped += int(o.saturated);
+  for (const Observation& o : s.obs) clipped += int(o.saturated != 0);
   ASSERT_GE(clipped, 3);
   const TexelFit metal = Fit(s, glm::vec3(0.0f));
   FitOptions dielectric_only;
@@ -150,6 +152,32 @@ TEST(FitTexel, ClippedMetalTakesTheMetalHypothesis) {
   // The hue comes from the data, not from the prior.
   EXPECT_NEAR(metal.material.specular_f0.z / metal.material.specular_f0.x,
               truth.specular_f0.z / truth.specular_f0.x, 0.03f);
+}
+
+// A rough blue glaze photographed with the highlight over-exposed: near the peak its blue
+// channel clips, its red (little diffuse, the same white highlight) does not. Those red
+// readings still measure the lobe; were every channel of a clipped sample only a bound, the
+// peak would say little and alpha would come out a fifth too narrow (0.31 here).
+TEST(FitTexel, AChannelThatDidNotClipStillMeasures) {
+  Material truth;
+  truth.diffuse_albedo = {0.08f, 0.3f, 0.6f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.4f;
+  Synthetic photographed = MakeTexel(truth, 64);
+  float peak_blue = 0;
+  for (size_t i = 0; i < photographed.obs.size(); ++i) {
+    // Deterministic +-4 % noise, so that the data do not pin alpha without the peak.
+    const float u = float((i * 2654435761u) % 1000u) / 1000.0f - 0.5f;
+    photographed.obs[i].radiance *= 1.0f + 0.08f * u;
+    peak_blue = std::max(peak_blue, photographed.obs[i].radiance.z);
+  }
+  const Synthetic s = Clip(photographed, 0.4f * peak_blue);
+  int blue_only = 0;
+  for (const Observation& o : s.obs) blue_only += int(o.saturated == 4u);
+  ASSERT_GE(blue_only, 3);
+  const TexelFit fit = Fit(s, truth.diffuse_albedo);
+  EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.1f * truth.alpha);
+  EXPECT_NEAR(fit.material.specular_f0.x, truth.specular_f0.x, 0.01f);
 }
 
 // A black glossy dielectric has little diffuse too, but its unclipped highlight pins F0 near

@@ -164,7 +164,8 @@ TEST_F(ImageTest, SaturatedMaskFromEncodedValues) {
   }
   const Photo photo = ReadPhoto(path);
   ASSERT_EQ(photo.saturated.size(), size_t(w * h));
-  const std::vector<uint8_t> expected = {0, 1, 0, 0, 0, 0, 1, 0};
+  // One bit per clipped channel: blue is bit 2, red bit 0.
+  const std::vector<uint8_t> expected = {0, 4, 0, 0, 0, 0, 1, 0};
   EXPECT_EQ(photo.saturated, expected);
   EXPECT_NEAR(photo.linear.At(0, 0, 0), SrgbToLinear(100 / 255.0f), 1e-6f);
   EXPECT_FLOAT_EQ(photo.linear.At(2, 1, 0), 1.0f);

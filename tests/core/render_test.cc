@@ -336,7 +336,7 @@ TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   // fitted lobe says more, the lobe's value is carried instead.
   for (Observation& sample : bundle.ibr_samples.obs) {
     sample.radiance *= 0.5f;
-    sample.saturated = 1;
+    sample.saturated = kAllChannelsClipped;
   }
   o.ibr_lobe_transport = true;
   const float clipped = Renderer(bundle).Render(view, flash, o).Rgb(32, 32).y;

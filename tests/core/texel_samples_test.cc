@@ -9,6 +9,7 @@
 
 #include "relume/error.h"
 #include "relume/files.h"
+#include "relume/image.h"
 #include "test_paths.h"
 
 namespace relume {
@@ -238,6 +239,41 @@ TEST_F(TexelFilesTest, WrongHeadersRefused) {
   std::memcpy(bad.data() + obs_start + 4, &nan, 4);
   WriteBytes(dir_ / "bad.bin", bad);
   ExpectRelumeError([&] { ReadSampleStack(dir_ / "bad.bin", atlas_.Count(), 3); }, "non-finite");
+}
+
+// Clipped channels are a bit each; a version-2 file's flag 1 (it kept no channels) reads as
+// all three clipped, and a flag that names no channel combination is refused.
+TEST_F(TexelFilesTest, SaturationFlagsPerChannel) {
+  stack_.obs[0].saturated = 4u;  // blue only
+  stack_.obs[1].saturated = kAllChannelsClipped;
+  WriteSampleStack(dir_ / "flags.bin", stack_);
+  SampleStack s = ReadSampleStack(dir_ / "flags.bin", atlas_.Count(), 3);
+  EXPECT_EQ(s.obs[0].saturated, 4u);
+  EXPECT_EQ(s.obs[1].saturated, kAllChannelsClipped);
+  EXPECT_EQ(s.obs[2].saturated, 0u);
+
+  std::vector<uint8_t> bytes = ReadBinaryFile(dir_ / "samples.bin");  // no flag set
+  const size_t flag0 = 24 + 8 * (atlas_.Count() + 1) + 16;  // photo, radiance, then the flag
+  const uint32_t old_flag = 1;
+  std::memcpy(bytes.data() + flag0, &old_flag, 4);
+  std::vector<uint8_t> version2 = bytes;
+  version2[7] = '2';
+  WriteBytes(dir_ / "v2.bin", version2);
+  s = ReadSampleStack(dir_ / "v2.bin", atlas_.Count(), 3);
+  EXPECT_EQ(s.obs[0].saturated, kAllChannelsClipped);
+  EXPECT_EQ(s.obs[2].saturated, 0u);
+  // Version 2 knew only 0 and 1; version 3 only the three channels' bits.
+  version2 = bytes;
+  version2[7] = '2';
+  const uint32_t four = 4, eight = 8;
+  std::memcpy(version2.data() + flag0, &four, 4);
+  WriteBytes(dir_ / "v2bad.bin", version2);
+  ExpectRelumeError([&] { ReadSampleStack(dir_ / "v2bad.bin", atlas_.Count(), 3); },
+                    "saturation flag");
+  std::memcpy(bytes.data() + flag0, &eight, 4);
+  WriteBytes(dir_ / "v3bad.bin", bytes);
+  ExpectRelumeError([&] { ReadSampleStack(dir_ / "v3bad.bin", atlas_.Count(), 3); },
+                    "saturation flag");
 }
 
 TEST_F(TexelFilesTest, MissingFileNamesIt) {
