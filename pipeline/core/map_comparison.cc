@@ -7,6 +7,7 @@
 #include <spdlog/fmt/ranges.h>
 
 #include "relume/error.h"
+#include "relume/fitting.h"
 #include "relume/statistics.h"
 
 namespace relume {
@@ -53,6 +54,40 @@ struct SpecularErrors {
 };
 
 constexpr float kConfident = 0.5f;  // the split of the confidence breakdown
+
+// The mean of `map` over the atlas texels of the 3 x 3 block around (x, y).
+glm::vec3 BlockMean(const TexelAtlas& atlas, const Image& map, int x, int y) {
+  glm::vec3 sum(0.0f);
+  int count = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      if (atlas.Lookup(x + dx, y + dy) < 0) continue;
+      sum += map.Rgb(x + dx, y + dy);
+      ++count;
+    }
+  }
+  return sum / float(std::max(count, 1));
+}
+
+// The median size of a photo's pixel on the surface, in texels: the distance over the focal
+// length, stretched by the foreshortening (the square root: one axis of two).
+double PhotoPixelInTexels(const Bundle& bundle, float texel_spacing) {
+  const TexelAtlas& atlas = bundle.atlas;
+  std::vector<double> sizes;
+  for (size_t t = 0; t < atlas.Count(); t += 97) {
+    const Observation* obs = bundle.ibr_samples.Begin(t);
+    for (size_t i = 0; i < bundle.ibr_samples.CountAt(t); ++i) {
+      if (obs[i].photo >= bundle.cameras.cameras.size()) continue;
+      const Camera& camera = bundle.cameras.cameras[obs[i].photo];
+      const glm::dvec3 to_camera = camera.Center() - glm::dvec3(atlas.positions[t]);
+      const double distance = glm::length(to_camera);
+      const double n_dot_v =
+          std::max(0.1, glm::dot(glm::dvec3(atlas.normals[t]), to_camera) / distance);
+      sizes.push_back(distance / camera.intrinsics.fx / std::sqrt(n_dot_v));
+    }
+  }
+  return sizes.empty() || !(texel_spacing > 0) ? 0.0 : Median(std::move(sizes)) / texel_spacing;
+}
 
 // The maps truth/maps/ holds, by the bundle manifest's role names.
 struct TruthMap {
@@ -102,12 +137,16 @@ MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path&
 Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
                           int min_photos) {
   const Image diffuse = ReadImage(truth_maps / "diffuse_albedo.exr", true);
+  const Image truth_on_atlas =
+      TruthMapsOnAtlas(bundle, truth_maps, {"diffuse_albedo"}).diffuse_albedo;
   const Image f0 = ReadImage(truth_maps / "specular_f0.exr", true);
   const Image alpha = ReadImage(truth_maps / "ggx_alpha.exr", true);
   const Image metallic = ReadImage(truth_maps / "metallic.png", true);
   const TexelAtlas& atlas = bundle.atlas;
   const int res = atlas.resolution;
-  double squared = 0;
+  // Besides texel by texel, at the scale of 3 x 3 texels: a truth map with detail finer than
+  // the photos resolve caps the texel-by-texel figure whatever the fit does.
+  double squared = 0, squared_block = 0, squared_detail = 0;
   size_t values = 0;
   SpecularErrors all, confident, unconfident;
   const Image& confidence = bundle.maps.confidence;  // older bundles may have none
@@ -121,8 +160,12 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     const glm::vec2 pd = at(diffuse), pf = at(f0), pa = at(alpha), pm = at(metallic);
     const glm::vec3 true_diffuse = diffuse.BilinearRgb(pd.x, pd.y);
     const glm::vec3 fit_diffuse = bundle.maps.diffuse_albedo.Rgb(x, y);
+    const glm::vec3 true_block = BlockMean(atlas, truth_on_atlas, x, y);
+    const glm::vec3 fit_block = BlockMean(atlas, bundle.maps.diffuse_albedo, x, y);
     for (int c = 0; c < 3; ++c) {
       squared += double(fit_diffuse[c] - true_diffuse[c]) * (fit_diffuse[c] - true_diffuse[c]);
+      squared_block += double(fit_block[c] - true_block[c]) * (fit_block[c] - true_block[c]);
+      squared_detail += double(true_block[c] - true_diffuse[c]) * (true_block[c] - true_diffuse[c]);
       ++values;
     }
     const glm::vec3 true_f0 = f0.BilinearRgb(pf.x, pf.y);
@@ -137,10 +180,17 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     }
   }
   if (values == 0) Fail("no texel is seen by {} photos; nothing to compare", min_photos);
-  const double mse = squared / double(values);
+  auto psnr = [&](double sum) {
+    const double mse = sum / double(values);
+    return mse > 0 ? 10 * std::log10(1.0 / mse) : 100.0;
+  };
   Json out = all.Summary();
   out["min_photos"] = min_photos;
-  out["diffuse_albedo_psnr"] = mse > 0 ? 10 * std::log10(1.0 / mse) : 100.0;
+  out["diffuse_albedo_psnr"] = psnr(squared);
+  out["diffuse_albedo_psnr_3x3"] = psnr(squared_block);
+  // The truth against its own 3 x 3 means: what a map that resolves no finer would score.
+  out["truth_albedo_3x3_psnr"] = psnr(squared_detail);
+  out["photo_pixel_texels"] = PhotoPixelInTexels(bundle, TexelSpacing(atlas));
   out["metal_texels"] = all.metal_f0.size();
   out["dielectric_texels"] = all.dielectric_f0.size();
   // Whether the confidence map says where the fit can be trusted: the same errors over the

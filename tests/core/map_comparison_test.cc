@@ -85,6 +85,31 @@ TEST(MapComparison, MeasuresEachMapAndSplitsByConfidence) {
   EXPECT_NEAR(m.at("ggx_alpha_median_abs_error").get<double>(), 0.0, 1e-6);
 }
 
+// A truth albedo with detail at the scale of one texel (a 0.4 / 0.6 checkerboard) against a
+// fitted map that has none (0.5): texel by texel 20 dB, at the scale of 3 x 3 texels above 30,
+// and the truth's own 3 x 3 means as far from it as the fitted map. One photo 2 m above the
+// quad with a focal length of 100 px: a pixel is 2 cm, the texels 1 / (0.9 * 32) m apart.
+TEST(MapComparison, SaysWhatDetailTheTruthHasBelowThreeTexels) {
+  const std::filesystem::path truth = WriteTruthMaps("map_comparison_detail");
+  Image checker(kRes, kRes, 3);
+  for (int y = 0; y < kRes; ++y) {
+    for (int x = 0; x < kRes; ++x) checker.SetRgb(x, y, glm::vec3((x + y) % 2 ? 0.6f : 0.4f));
+  }
+  WriteImage(truth / "diffuse_albedo.exr", checker, true);
+  Bundle b = QuadBundle();
+  b.maps.diffuse_albedo = Image(kRes, kRes, 3, 0.5f);
+  Camera above;
+  above.intrinsics = {64, 64, 100, 100, 32, 32};
+  above.R = glm::dmat3(1, 0, 0, 0, -1, 0, 0, 0, -1);  // looking down -z
+  above.t = -above.R * glm::dvec3(0.5, 0.5, 2.0);
+  b.cameras.cameras = {above};
+  const Json m = CompareWithTruthMaps(b, truth, 3);
+  EXPECT_NEAR(m.at("diffuse_albedo_psnr").get<double>(), 20.0, 0.01);
+  EXPECT_GT(m.at("diffuse_albedo_psnr_3x3").get<double>(), 30.0);
+  EXPECT_LT(m.at("truth_albedo_3x3_psnr").get<double>(), 22.0);
+  EXPECT_NEAR(m.at("photo_pixel_texels").get<double>(), 0.02 * 0.9 * kRes, 0.02);
+}
+
 TEST(MapComparison, TexelsSeenByTooFewPhotosAreRefused) {
   const std::filesystem::path truth = WriteTruthMaps("map_comparison_few");
   Bundle b = QuadBundle();
