@@ -89,6 +89,18 @@ double PhotoPixelInTexels(const Bundle& bundle, float texel_spacing) {
   return sizes.empty() || !(texel_spacing > 0) ? 0.0 : Median(std::move(sizes)) / texel_spacing;
 }
 
+// `source` (any size, same UV layout) resampled at the atlas's texel centres into `target`.
+void ResampleOnAtlas(const TexelAtlas& atlas, const Image& source, Image* target) {
+  const int res = atlas.resolution;
+  for (uint32_t texel : atlas.texel_of_index) {
+    const int x = int(texel % res), y = int(texel / res);
+    const glm::vec2 p = TexelInMap(x, y, res, source);
+    for (int c = 0; c < target->channels; ++c) {
+      target->At(x, y, c) = source.Bilinear(p.x, p.y, std::min(c, source.channels - 1));
+    }
+  }
+}
+
 // The maps truth/maps/ holds, by the bundle manifest's role names.
 struct TruthMap {
   const char* role;
@@ -117,28 +129,19 @@ MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path&
     }
   }
   MaterialMaps maps = bundle.maps;
-  const int res = bundle.atlas.resolution;
-  // Each role asked for: its truth map resampled at the atlas's texel centres.
   for (const TruthMap& map : kTruthMaps) {
     if (std::find(roles.begin(), roles.end(), map.role) == roles.end()) continue;
-    const Image truth = ReadImage(truth_maps / (std::string(map.role) + ".exr"), true);
-    Image& target = maps.*map.image;
-    for (uint32_t texel : bundle.atlas.texel_of_index) {
-      const int x = int(texel % res), y = int(texel / res);
-      const glm::vec2 p = TexelInMap(x, y, res, truth);
-      for (int c = 0; c < target.channels; ++c) {
-        target.At(x, y, c) = truth.Bilinear(p.x, p.y, std::min(c, truth.channels - 1));
-      }
-    }
+    ResampleOnAtlas(bundle.atlas, ReadImage(truth_maps / (std::string(map.role) + ".exr"), true),
+                    &(maps.*map.image));
   }
   return maps;
 }
 
 Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
                           int min_photos) {
-  const Image diffuse = ReadImage(truth_maps / "diffuse_albedo.exr", true);
-  const Image truth_on_atlas =
-      TruthMapsOnAtlas(bundle, truth_maps, {"diffuse_albedo"}).diffuse_albedo;
+  // The truth albedo on the atlas: the 3 x 3 means below need it texel by texel.
+  Image truth_diffuse(bundle.atlas.resolution, bundle.atlas.resolution, 3);
+  ResampleOnAtlas(bundle.atlas, ReadImage(truth_maps / "diffuse_albedo.exr", true), &truth_diffuse);
   const Image f0 = ReadImage(truth_maps / "specular_f0.exr", true);
   const Image alpha = ReadImage(truth_maps / "ggx_alpha.exr", true);
   const Image metallic = ReadImage(truth_maps / "metallic.png", true);
@@ -157,10 +160,10 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     const uint32_t texel = atlas.texel_of_index[t];
     const int x = int(texel % res), y = int(texel / res);
     auto at = [&](const Image& image) { return TexelInMap(x, y, res, image); };
-    const glm::vec2 pd = at(diffuse), pf = at(f0), pa = at(alpha), pm = at(metallic);
-    const glm::vec3 true_diffuse = diffuse.BilinearRgb(pd.x, pd.y);
+    const glm::vec2 pf = at(f0), pa = at(alpha), pm = at(metallic);
+    const glm::vec3 true_diffuse = truth_diffuse.Rgb(x, y);
     const glm::vec3 fit_diffuse = bundle.maps.diffuse_albedo.Rgb(x, y);
-    const glm::vec3 true_block = BlockMean(atlas, truth_on_atlas, x, y);
+    const glm::vec3 true_block = BlockMean(atlas, truth_diffuse, x, y);
     const glm::vec3 fit_block = BlockMean(atlas, bundle.maps.diffuse_albedo, x, y);
     for (int c = 0; c < 3; ++c) {
       squared += double(fit_diffuse[c] - true_diffuse[c]) * (fit_diffuse[c] - true_diffuse[c]);
