@@ -11,6 +11,7 @@
 #include "relume/material_maps.h"
 #include "relume/mesh.h"
 #include "relume/shoot.h"
+#include "relume/similarity.h"
 #include "relume/texel_samples.h"
 
 namespace relume {
@@ -36,6 +37,11 @@ Bundle ReadBundle(const std::filesystem::path& dir);
 // renumbered, in place. The maps stay as fitted from every photo. For timing the image-based
 // renderer, whose cost grows with the samples per texel, at a photo count the shoot lacks.
 void KeepPhotoSubset(Bundle* bundle, size_t count);
+// The bundle seen from the frame x' = S(x): mesh, texel positions and normals, the normal map
+// (world-space), the photos' cameras and the flash's offset (metres in the camera frame) move
+// with it; the other maps and the samples (radiance per texel) are unchanged.
+void TransformBundle(Bundle* bundle, const Similarity& s);
+
 // Every problem found in a bundle, empty when it is valid (`relume validate`).
 std::vector<std::string> ValidateBundle(const std::filesystem::path& dir);
 

@@ -12,8 +12,10 @@
 
 namespace relume {
 
-// `count` points spread uniformly by area over the mesh (deterministic for a seed).
-std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t seed = 1);
+// `count` points spread uniformly by area over the mesh (deterministic for a seed); `faces`,
+// when given, receives the face each point lies on.
+std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t seed = 1,
+                                     std::vector<uint32_t>* faces = nullptr);
 
 class TriangleGrid {
  public:

@@ -4,6 +4,7 @@
 
 #include "relume/error.h"
 #include "relume/files.h"
+#include "relume/mesh_alignment.h"
 
 namespace relume {
 
@@ -205,6 +206,22 @@ Bundle ReadBundle(const fs::path& dir) {
                                        uint32_t(bundle.cameras.cameras.size()));
   bundle.provenance = manifest.value("provenance", Json::object());
   return bundle;
+}
+
+void TransformBundle(Bundle* bundle, const Similarity& s) {
+  bundle->mesh = TransformMesh(bundle->mesh, s);
+  for (glm::vec3& p : bundle->atlas.positions) p = glm::vec3(s.Apply(glm::dvec3(p)));
+  for (glm::vec3& n : bundle->atlas.normals) n = glm::vec3(s.rotation * glm::dvec3(n));
+  Image& normals = bundle->maps.normal;  // world-space: turned like the mesh's
+  if (normals.channels >= 3) {
+    for (int y = 0; y < normals.height; ++y) {
+      for (int x = 0; x < normals.width; ++x) {
+        normals.SetRgb(x, y, glm::vec3(s.rotation * glm::dvec3(normals.Rgb(x, y))));
+      }
+    }
+  }
+  bundle->cameras = TransformCameras(bundle->cameras, s);
+  bundle->flash.offset_camera *= s.scale;
 }
 
 void KeepPhotoSubset(Bundle* bundle, size_t count) {

@@ -37,7 +37,8 @@ glm::vec3 ClosestOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::v
 
 }  // namespace
 
-std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t seed) {
+std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t seed,
+                                     std::vector<uint32_t>* faces) {
   std::vector<double> cdf(mesh.faces.size());
   double total = 0;
   for (size_t f = 0; f < mesh.faces.size(); ++f) {
@@ -50,7 +51,8 @@ std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t se
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::vector<glm::vec3> points(count);
-  for (glm::vec3& p : points) {
+  if (faces != nullptr) faces->resize(count);
+  for (size_t i = 0; i < count; ++i) {
     const size_t f = std::min(
         size_t(std::lower_bound(cdf.begin(), cdf.end(), uniform(rng) * total) - cdf.begin()),
         cdf.size() - 1);
@@ -59,7 +61,8 @@ std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t se
       u = 1 - u;
       v = 1 - v;
     }
-    p = mesh.PositionAt(f, float(u), float(v));
+    points[i] = mesh.PositionAt(f, float(u), float(v));
+    if (faces != nullptr) (*faces)[i] = uint32_t(f);
   }
   return points;
 }

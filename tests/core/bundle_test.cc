@@ -8,6 +8,8 @@
 #include <fstream>
 #include <string>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "relume/error.h"
 #include "relume/files.h"
 #include "relume/json_io.h"
@@ -307,6 +309,39 @@ TEST(KeepPhotoSubset, KeepsEvenlySpreadPhotosAndRenumbersTheirSamples) {
   KeepPhotoSubset(&b, 10);  // more than it has: unchanged
   EXPECT_EQ(b.cameras.cameras.size(), 3u);
   EXPECT_THROW(KeepPhotoSubset(&b, 0), Error);
+}
+
+TEST(TransformBundle, EveryPhotoSeesTheSurfaceWhereItDid) {
+  const Bundle before = MakeBundle();
+  Bundle after = before;
+  after.maps.normal = Image(before.maps.normal.width, before.maps.normal.height, 3);
+  for (int y = 0; y < after.maps.normal.height; ++y) {
+    for (int x = 0; x < after.maps.normal.width; ++x) after.maps.normal.SetRgb(x, y, {0, 0, 1});
+  }
+  Similarity s;
+  s.scale = 1.25;
+  s.rotation = glm::dmat3(glm::rotate(glm::dmat4(1.0), 0.3, glm::normalize(glm::dvec3(1, -1, 2))));
+  s.translation = {0.1, 0.2, -0.3};
+  TransformBundle(&after, s);
+  ASSERT_EQ(after.atlas.Count(), before.atlas.Count());
+  for (size_t c = 0; c < before.cameras.cameras.size(); ++c) {
+    for (size_t t = 0; t < before.atlas.Count(); ++t) {
+      glm::dvec2 p0, p1;
+      double d0 = 0, d1 = 0;
+      const bool seen = before.cameras.cameras[c].Project(before.atlas.positions[t], &p0, &d0);
+      ASSERT_EQ(after.cameras.cameras[c].Project(after.atlas.positions[t], &p1, &d1), seen);
+      if (!seen) continue;
+      EXPECT_NEAR(p1.x, p0.x, 1e-3);
+      EXPECT_NEAR(p1.y, p0.y, 1e-3);
+      EXPECT_NEAR(d1, s.scale * d0, 1e-5);
+    }
+  }
+  const glm::vec3 up = glm::vec3(s.rotation * glm::dvec3(0, 0, 1));
+  EXPECT_LT(glm::length(after.atlas.normals[0] - up), 1e-5f);
+  EXPECT_LT(glm::length(after.mesh.corner_normals[0] - up), 1e-5f);
+  EXPECT_LT(glm::length(after.maps.normal.Rgb(3, 3) - up), 1e-5f);
+  EXPECT_NEAR(after.flash.offset_camera.y, 1.25 * before.flash.offset_camera.y, 1e-12);
+  EXPECT_EQ(after.ibr_samples.obs.size(), before.ibr_samples.obs.size());
 }
 
 }  // namespace
