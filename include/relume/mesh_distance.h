@@ -22,6 +22,9 @@ class TriangleGrid {
   explicit TriangleGrid(const Mesh& mesh);
   // Distance from p to the nearest point of the surface.
   float Distance(const glm::vec3& p) const;
+  // The same, with the face holding that nearest point and its barycentrics there (u, v as
+  // Mesh::PositionAt takes them).
+  float Closest(const glm::vec3& p, uint32_t* face, glm::vec2* uv) const;
 
  private:
   const Mesh& mesh_;

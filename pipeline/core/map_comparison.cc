@@ -5,17 +5,31 @@
 #include <vector>
 
 #include <spdlog/fmt/ranges.h>
+#include <tbb/parallel_for.h>
 
 #include "relume/error.h"
 #include "relume/fitting.h"
+#include "relume/mesh_distance.h"
 #include "relume/statistics.h"
 
 namespace relume {
 namespace {
 
-// The same UV in another map's pixels (both have row 0 = v 1).
-glm::vec2 TexelInMap(int x, int y, int resolution, const Image& map) {
-  return glm::vec2((x + 0.5) / resolution * map.width, (y + 0.5) / resolution * map.height);
+// A UV in a map's pixels (row 0 = v 1).
+glm::vec2 UvInMap(const glm::vec2& uv, const Image& map) {
+  return {uv.x * float(map.width), (1.0f - uv.y) * float(map.height)};
+}
+
+// Whether two meshes have the same faces with the same corner UVs.
+bool SameUvLayout(const Mesh& a, const Mesh& b) {
+  if (!a.HasUVs() || a.faces.size() != b.faces.size() ||
+      a.corner_uvs.size() != b.corner_uvs.size()) {
+    return false;
+  }
+  for (size_t i = 0; i < a.corner_uvs.size(); ++i) {
+    if (glm::length(a.corner_uvs[i] - b.corner_uvs[i]) > 1e-6f) return false;
+  }
+  return true;
 }
 
 // Per-texel errors of F0 and alpha over a set of texels, summarised by median and 90th
@@ -89,12 +103,14 @@ double PhotoPixelInTexels(const Bundle& bundle, float texel_spacing) {
   return sizes.empty() || !(texel_spacing > 0) ? 0.0 : Median(std::move(sizes)) / texel_spacing;
 }
 
-// `source` (any size, same UV layout) resampled at the atlas's texel centres into `target`.
-void ResampleOnAtlas(const TexelAtlas& atlas, const Image& source, Image* target) {
+// A truth map (any size) resampled at the atlas texels' places in the truth into `target`.
+void ResampleOnAtlas(const TexelAtlas& atlas, const TruthCorrespondence& truth, const Image& source,
+                     Image* target) {
   const int res = atlas.resolution;
-  for (uint32_t texel : atlas.texel_of_index) {
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
     const int x = int(texel % res), y = int(texel / res);
-    const glm::vec2 p = TexelInMap(x, y, res, source);
+    const glm::vec2 p = UvInMap(truth.uv[t], source);
     for (int c = 0; c < target->channels; ++c) {
       target->At(x, y, c) = source.Bilinear(p.x, p.y, std::min(c, source.channels - 1));
     }
@@ -112,6 +128,37 @@ constexpr TruthMap kTruthMaps[] = {{"diffuse_albedo", &MaterialMaps::diffuse_alb
 
 }  // namespace
 
+TruthCorrespondence CorrespondToTruth(const Bundle& bundle, const Mesh& truth_mesh) {
+  const TexelAtlas& atlas = bundle.atlas;
+  const int res = atlas.resolution;
+  TruthCorrespondence out;
+  out.same_layout = SameUvLayout(bundle.mesh, truth_mesh);
+  out.uv.resize(atlas.Count());
+  out.normal.assign(atlas.Count(), glm::vec3(0.0f));
+  out.distance.assign(atlas.Count(), 0.0f);
+  if (out.same_layout) {
+    const TexelAtlas on_truth = RasterizeAtlas(truth_mesh, res);
+    for (size_t t = 0; t < atlas.Count(); ++t) {
+      const uint32_t texel = atlas.texel_of_index[t];
+      const int x = int(texel % res), y = int(texel / res);
+      out.uv[t] = {(float(x) + 0.5f) / float(res), 1.0f - (float(y) + 0.5f) / float(res)};
+      const int k = on_truth.Lookup(x, y);
+      if (k >= 0) out.normal[t] = on_truth.normals[size_t(k)];
+    }
+    return out;
+  }
+  if (!truth_mesh.HasUVs()) Fail("the truth mesh has no UVs: its maps cannot be looked up");
+  const TriangleGrid grid(truth_mesh);
+  tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+    uint32_t face = 0;
+    glm::vec2 bary;
+    out.distance[t] = grid.Closest(atlas.positions[t], &face, &bary);
+    out.uv[t] = truth_mesh.UvAt(face, bary.x, bary.y);
+    out.normal[t] = truth_mesh.NormalAt(face, bary.x, bary.y);
+  });
+  return out;
+}
+
 const std::vector<std::string>& TruthMapRoles() {
   static const std::vector<std::string> roles = [] {
     std::vector<std::string> names;
@@ -122,6 +169,7 @@ const std::vector<std::string>& TruthMapRoles() {
 }
 
 MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path& truth_maps,
+                              const TruthCorrespondence& truth,
                               const std::vector<std::string>& roles) {
   for (const std::string& role : roles) {
     if (std::find(TruthMapRoles().begin(), TruthMapRoles().end(), role) == TruthMapRoles().end()) {
@@ -131,17 +179,19 @@ MaterialMaps TruthMapsOnAtlas(const Bundle& bundle, const std::filesystem::path&
   MaterialMaps maps = bundle.maps;
   for (const TruthMap& map : kTruthMaps) {
     if (std::find(roles.begin(), roles.end(), map.role) == roles.end()) continue;
-    ResampleOnAtlas(bundle.atlas, ReadImage(truth_maps / (std::string(map.role) + ".exr"), true),
+    ResampleOnAtlas(bundle.atlas, truth,
+                    ReadImage(truth_maps / (std::string(map.role) + ".exr"), true),
                     &(maps.*map.image));
   }
   return maps;
 }
 
 Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& truth_maps,
-                          int min_photos) {
+                          const TruthCorrespondence& truth, int min_photos) {
   // The truth albedo on the atlas: the 3 x 3 means below need it texel by texel.
   Image truth_diffuse(bundle.atlas.resolution, bundle.atlas.resolution, 3);
-  ResampleOnAtlas(bundle.atlas, ReadImage(truth_maps / "diffuse_albedo.exr", true), &truth_diffuse);
+  ResampleOnAtlas(bundle.atlas, truth, ReadImage(truth_maps / "diffuse_albedo.exr", true),
+                  &truth_diffuse);
   const Image f0 = ReadImage(truth_maps / "specular_f0.exr", true);
   const Image alpha = ReadImage(truth_maps / "ggx_alpha.exr", true);
   const Image metallic = ReadImage(truth_maps / "metallic.png", true);
@@ -159,7 +209,7 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
     if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
     const uint32_t texel = atlas.texel_of_index[t];
     const int x = int(texel % res), y = int(texel / res);
-    auto at = [&](const Image& image) { return TexelInMap(x, y, res, image); };
+    auto at = [&](const Image& image) { return UvInMap(truth.uv[t], image); };
     const glm::vec2 pf = at(f0), pa = at(alpha), pm = at(metallic);
     const glm::vec3 true_diffuse = truth_diffuse.Rgb(x, y);
     const glm::vec3 fit_diffuse = bundle.maps.diffuse_albedo.Rgb(x, y);
@@ -206,10 +256,9 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
   return out;
 }
 
-Json CompareNormals(const Bundle& bundle, const Mesh& truth_mesh, int min_photos) {
+Json CompareNormals(const Bundle& bundle, const TruthCorrespondence& truth, int min_photos) {
   const TexelAtlas& atlas = bundle.atlas;
   const int res = atlas.resolution;
-  const TexelAtlas truth = RasterizeAtlas(truth_mesh, res);
   const Image& fitted = bundle.maps.normal;
   const bool has_map = fitted.width == res && fitted.height == res && fitted.channels >= 3;
   auto angle = [](const glm::vec3& a, const glm::vec3& b) {
@@ -221,10 +270,10 @@ Json CompareNormals(const Bundle& bundle, const Mesh& truth_mesh, int min_photos
     if (!atlas.inside[t] || bundle.ibr_samples.CountAt(t) < size_t(min_photos)) continue;
     const uint32_t texel = atlas.texel_of_index[t];
     const int x = int(texel % res), y = int(texel / res);
-    const int k = truth.Lookup(x, y);
-    if (k < 0) continue;
-    mesh_error.push_back(angle(atlas.normals[t], truth.normals[size_t(k)]));
-    if (has_map) fitted_error.push_back(angle(fitted.Rgb(x, y), truth.normals[size_t(k)]));
+    const glm::vec3 true_normal = truth.normal[t];
+    if (true_normal == glm::vec3(0.0f)) continue;
+    mesh_error.push_back(angle(atlas.normals[t], true_normal));
+    if (has_map) fitted_error.push_back(angle(fitted.Rgb(x, y), true_normal));
   }
   if (mesh_error.empty()) Fail("no texel of the bundle is on the truth mesh's atlas");
   auto mean = [](const std::vector<double>& v) {

@@ -35,6 +35,17 @@ glm::vec3 ClosestOnTriangle(const glm::vec3& p, const glm::vec3& a, const glm::v
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+// Barycentrics (u, v) of a point q of triangle abc, q = (1-u-v) a + u b + v c (Ericson 3.4).
+glm::vec2 BarycentricOf(const glm::vec3& q, const glm::vec3& a, const glm::vec3& b,
+                        const glm::vec3& c) {
+  const glm::vec3 v0 = b - a, v1 = c - a, v2 = q - a;
+  const float d00 = glm::dot(v0, v0), d01 = glm::dot(v0, v1), d11 = glm::dot(v1, v1);
+  const float d20 = glm::dot(v2, v0), d21 = glm::dot(v2, v1);
+  const float denom = d00 * d11 - d01 * d01;
+  if (!(std::abs(denom) > 0)) return glm::vec2(0.0f);
+  return {(d11 * d20 - d01 * d21) / denom, (d00 * d21 - d01 * d20) / denom};
+}
+
 }  // namespace
 
 std::vector<glm::vec3> SampleSurface(const Mesh& mesh, size_t count, uint64_t seed,
@@ -108,6 +119,14 @@ TriangleGrid::TriangleGrid(const Mesh& mesh) : mesh_(mesh) {
 }
 
 float TriangleGrid::Distance(const glm::vec3& p) const {
+  uint32_t face = 0;
+  glm::vec2 uv;
+  return Closest(p, &face, &uv);
+}
+
+float TriangleGrid::Closest(const glm::vec3& p, uint32_t* face, glm::vec2* uv) const {
+  glm::vec3 best_point(0.0f);
+  uint32_t best_face = 0;
   const glm::ivec3 q = glm::ivec3(glm::floor((p - origin_) / cell_));
   float best2 = 1e30f;
   const int max_ring = std::max({dims_.x, dims_.y, dims_.z}) +
@@ -123,9 +142,14 @@ float TriangleGrid::Distance(const glm::vec3& p) const {
           const size_t c = (size_t(z) * dims_.y + y) * dims_.x + x;
           for (uint32_t i = start_[c]; i < start_[c + 1]; ++i) {
             const glm::uvec3& t = mesh_.faces[ids_[i]];
-            const glm::vec3 d = p - ClosestOnTriangle(p, mesh_.positions[t[0]],
-                                                      mesh_.positions[t[1]], mesh_.positions[t[2]]);
-            best2 = std::min(best2, glm::dot(d, d));
+            const glm::vec3 on = ClosestOnTriangle(p, mesh_.positions[t[0]], mesh_.positions[t[1]],
+                                                   mesh_.positions[t[2]]);
+            const float d2 = glm::dot(p - on, p - on);
+            if (d2 < best2) {
+              best2 = d2;
+              best_point = on;
+              best_face = ids_[i];
+            }
           }
         }
       }
@@ -133,6 +157,12 @@ float TriangleGrid::Distance(const glm::vec3& p) const {
     // Cells beyond ring r are at least r cells away from p's cell.
     if (best2 < 1e30f && std::sqrt(best2) <= float(r) * cell_) break;
   }
+  *face = best_face;
+  *uv = glm::vec2(0.0f);
+  if (mesh_.faces.empty()) return std::sqrt(best2);
+  const glm::uvec3& t = mesh_.faces[best_face];
+  *uv = BarycentricOf(best_point, mesh_.positions[t[0]], mesh_.positions[t[1]],
+                      mesh_.positions[t[2]]);
   return std::sqrt(best2);
 }
 

@@ -17,6 +17,7 @@
 #include "relume/metrics.h"
 #include "relume/relight_job.h"
 #include "relume/stage.h"
+#include "relume/statistics.h"
 
 namespace {
 
@@ -82,18 +83,37 @@ int main(int argc, char** argv) {
         const relume::RenderOptions options = flags.Resolve();
         const relume::fs::path truth(truth_dir), out(out_dir);
         relume::Bundle bundle = relume::ReadBundle(bundle_dir);
-        const bool truth_mesh = relume::fs::exists(truth / "mesh.obj");
+        const bool has_truth_mesh = relume::fs::exists(truth / "mesh.obj");
+        const relume::Mesh truth_mesh =
+            has_truth_mesh ? relume::ReadMesh(truth / "mesh.obj") : relume::Mesh();
         relume::Json alignment = "none";
         if (align == "mesh") {
-          if (!truth_mesh)
+          if (!has_truth_mesh)
             relume::Fail("{}: no mesh.obj to align the bundle to (use --align none)", truth_dir);
-          alignment = AlignToTruth(&bundle, relume::ReadMesh(truth / "mesh.obj"));
+          alignment = AlignToTruth(&bundle, truth_mesh);
+        }
+        // Where the texels lie in the truth maps: after the alignment, which moves them.
+        relume::TruthCorrespondence correspondence;
+        if (has_truth_mesh) {
+          correspondence = relume::CorrespondToTruth(bundle, truth_mesh);
+          if (!correspondence.same_layout) {
+            spdlog::info(
+                "the bundle's mesh is not the truth's: texels take the truth maps at their "
+                "closest truth point (median distance {:.3f} mm)",
+                1e3 * relume::Median(std::vector<double>(correspondence.distance.begin(),
+                                                         correspondence.distance.end())));
+          }
         }
         // "truth" is every role; the list is validated before any rendering starts.
         const bool fitted_maps = maps_source == std::vector<std::string>{"fitted"};
         if (maps_source == std::vector<std::string>{"truth"}) maps_source = relume::TruthMapRoles();
-        if (!fitted_maps)
-          bundle.maps = relume::TruthMapsOnAtlas(bundle, truth / "maps", maps_source);
+        if (!fitted_maps) {
+          if (!has_truth_mesh)
+            relume::Fail("{}: --maps needs mesh.obj to place the truth maps on the bundle",
+                         truth_dir);
+          bundle.maps =
+              relume::TruthMapsOnAtlas(bundle, truth / "maps", correspondence, maps_source);
+        }
         const relume::CameraSet views = relume::ReadCamerasJson(truth / "eval" / "cameras.json");
         std::vector<relume::Light> lights = relume::ReadLights(truth / "eval" / "lights.json");
         if (!light_types.empty()) {
@@ -162,12 +182,18 @@ int main(int argc, char** argv) {
             {"mask", "alpha >= 0.5 of <view>_flash.exr"},
             {"images", images},
             {"means_by_light_type", means}};
-        if (fitted_maps && relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
-          metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps");
+        if (has_truth_mesh) {
+          metrics["truth_lookup"] = correspondence.same_layout
+                                        ? "uv (the bundle's mesh has the truth's UVs)"
+                                        : "closest point of the truth mesh";
+        }
+        if (fitted_maps && has_truth_mesh &&
+            relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
+          metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps", correspondence);
           spdlog::info("maps: {}", metrics["maps"].dump());
         }
-        if (truth_mesh) {
-          metrics["normals"] = relume::CompareNormals(bundle, relume::ReadMesh(truth / "mesh.obj"));
+        if (has_truth_mesh) {
+          metrics["normals"] = relume::CompareNormals(bundle, correspondence);
           spdlog::info("normals: {}", metrics["normals"].dump());
         }
         relume::WriteJsonFileAtomic(out / "metrics.json", metrics);

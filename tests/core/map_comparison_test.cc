@@ -68,7 +68,7 @@ TEST(MapComparison, MeasuresEachMapAndSplitsByConfidence) {
       }
     }
   }
-  const Json m = CompareWithTruthMaps(b, truth, 3);
+  const Json m = CompareWithTruthMaps(b, truth, CorrespondToTruth(b, b.mesh), 3);
   EXPECT_NEAR(m.at("diffuse_albedo_psnr").get<double>(), 40.0, 0.01);
   EXPECT_NEAR(m.at("f0_metal_median_relative_error").get<double>(), 0.5, 1e-3);
   EXPECT_NEAR(m.at("f0_dielectric_median_abs_deviation").get<double>(), 0.0, 1e-6);
@@ -103,7 +103,7 @@ TEST(MapComparison, SaysWhatDetailTheTruthHasBelowThreeTexels) {
   above.R = glm::dmat3(1, 0, 0, 0, -1, 0, 0, 0, -1);  // looking down -z
   above.t = -above.R * glm::dvec3(0.5, 0.5, 2.0);
   b.cameras.cameras = {above};
-  const Json m = CompareWithTruthMaps(b, truth, 3);
+  const Json m = CompareWithTruthMaps(b, truth, CorrespondToTruth(b, b.mesh), 3);
   EXPECT_NEAR(m.at("diffuse_albedo_psnr").get<double>(), 20.0, 0.01);
   EXPECT_GT(m.at("diffuse_albedo_psnr_3x3").get<double>(), 30.0);
   EXPECT_LT(m.at("truth_albedo_3x3_psnr").get<double>(), 22.0);
@@ -113,7 +113,7 @@ TEST(MapComparison, SaysWhatDetailTheTruthHasBelowThreeTexels) {
 TEST(MapComparison, TexelsSeenByTooFewPhotosAreRefused) {
   const std::filesystem::path truth = WriteTruthMaps("map_comparison_few");
   Bundle b = QuadBundle();
-  EXPECT_ANY_THROW(CompareWithTruthMaps(b, truth, 5));
+  EXPECT_ANY_THROW(CompareWithTruthMaps(b, truth, CorrespondToTruth(b, b.mesh), 5));
 }
 
 TEST(MapComparison, TruthMapsReplaceOnlyTheRolesAskedFor) {
@@ -122,19 +122,50 @@ TEST(MapComparison, TruthMapsReplaceOnlyTheRolesAskedFor) {
   const uint32_t left = b.atlas.texel_of_index.front();
   const int x = int(left % kRes), y = int(left / kRes);
   ASSERT_LT(x, kRes / 2);  // a dielectric texel of the truth
+  const TruthCorrespondence same = CorrespondToTruth(b, b.mesh);
+  ASSERT_TRUE(same.same_layout);
 
-  const MaterialMaps alpha_only = TruthMapsOnAtlas(b, truth, {"ggx_alpha"});
+  const MaterialMaps alpha_only = TruthMapsOnAtlas(b, truth, same, {"ggx_alpha"});
   EXPECT_NEAR(alpha_only.ggx_alpha.At(x, y, 0), 0.3f, 1e-6f);
   EXPECT_NEAR(alpha_only.diffuse_albedo.Rgb(x, y).x, 0.51f, 1e-6f);  // fitted, kept
 
-  const MaterialMaps all = TruthMapsOnAtlas(b, truth);
+  const MaterialMaps all = TruthMapsOnAtlas(b, truth, same);
   EXPECT_NEAR(all.diffuse_albedo.Rgb(x, y).y, 0.5f, 1e-6f);
   EXPECT_NEAR(all.specular_f0.Rgb(x, y).z, 0.04f, 1e-6f);
   // The metal half's F0 comes through on the right.
   const uint32_t right = b.atlas.texel_of_index.back();
   EXPECT_NEAR(all.specular_f0.Rgb(int(right % kRes), int(right / kRes)).x, 0.9f, 1e-6f);
 
-  EXPECT_ANY_THROW(TruthMapsOnAtlas(b, truth, {"normal"}));
+  EXPECT_ANY_THROW(TruthMapsOnAtlas(b, truth, same, {"normal"}));
+}
+
+// A bundle reconstructed from photos has its own mesh and atlas: the truth quad seen by a mesh
+// of the same square whose UVs are mirrored (u -> 1 - u) and which lies 1 mm above it. Its
+// texels must find the truth maps at their closest truth point, not at their own UV: the
+// metal half of the truth is at x > 0.5 in space, which is u < 0.5 in the bundle's atlas.
+TEST(MapComparison, AReconstructedMeshFindsTheTruthByItsSurface) {
+  const std::filesystem::path truth_dir = WriteTruthMaps("map_comparison_surface");
+  const Bundle truth = QuadBundle();
+  Bundle b = QuadBundle();
+  for (glm::vec3& p : b.mesh.positions) p.z += 0.001f;
+  for (glm::vec2& uv : b.mesh.corner_uvs) uv.x = 1.0f - uv.x;
+  b.mesh.ComputeNormals();
+  b.atlas = RasterizeAtlas(b.mesh, kRes);
+  // The fitted F0: 0.9 where the bundle's own atlas has u < 0.5, i.e. over the truth's metal.
+  for (int y = 0; y < kRes; ++y) {
+    for (int x = 0; x < kRes / 2; ++x) b.maps.specular_f0.SetRgb(x, y, glm::vec3(0.9f));
+  }
+  const TruthCorrespondence by_surface = CorrespondToTruth(b, truth.mesh);
+  EXPECT_FALSE(by_surface.same_layout);
+  for (float d : by_surface.distance) EXPECT_NEAR(d, 0.001f, 1e-5f);
+  const Json m = CompareWithTruthMaps(b, truth_dir, by_surface, 3);
+  EXPECT_NEAR(m.at("f0_metal_median_relative_error").get<double>(), 0.0, 1e-3);
+  EXPECT_NEAR(m.at("f0_dielectric_median_abs_deviation").get<double>(), 0.0, 1e-6);
+  // Taken at their own UVs, the halves would swap: every F0 wrong.
+  const Json wrong = CompareWithTruthMaps(b, truth_dir, CorrespondToTruth(b, b.mesh), 3);
+  EXPECT_GT(wrong.at("f0_metal_median_relative_error").get<double>(), 0.9);
+  const Json normals = CompareNormals(b, by_surface, 3);
+  EXPECT_LT(normals.at("mesh_mean_deg").get<double>(), 0.01);
 }
 
 }  // namespace
