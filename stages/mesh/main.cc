@@ -1,7 +1,8 @@
 // relume_mesh: the object's surface with a UV atlas. Either imports a mesh made elsewhere
 // (OBJ or PLY, keeping its UVs) or builds it from the photos and the sfm stage's cameras:
 // PatchMatch depth and normal maps per photo, geometric-consistency fusion (carved by the
-// masks when the shoot has them, else kept inside the cameras' hull), screened Poisson, trimming,
+// masks when the shoot has them, else kept inside the cameras' hull; the masks' silhouette
+// points where stereo left gaps), screened Poisson, trimming,
 // the largest component, small holes closed, quadric decimation and relume's own UV atlas. Writes
 // WS/mesh/mesh.obj (read by the later stages) and WS/mesh/mesh.ply.
 #include <spdlog/spdlog.h>
@@ -17,6 +18,7 @@
 #include "relume/mesh_cleanup.h"
 #include "relume/mesh_ply.h"
 #include "relume/mesh_poisson.h"
+#include "relume/mvs_contours.h"
 #include "relume/mvs_fusion.h"
 #include "relume/mvs_patchmatch.h"
 #include "relume/mvs_views.h"
@@ -33,6 +35,8 @@ struct Options {
   relume::MvsViewOptions views;
   relume::PatchMatchOptions patchmatch;
   relume::FusionOptions fusion;
+  bool contour_points = true;
+  relume::ContourOptions contours;
   relume::PoissonOptions poisson;
   std::string object_region = "auto";
   double region_margin = 0.1;
@@ -135,6 +139,9 @@ void MeshFromPhotos(const Options& o) {
                                    {"min_consistent", o.fusion.min_consistent},
                                    {"voxel_size", o.fusion.voxel_size},
                                    {"min_visible_fraction", o.fusion.min_visible_fraction},
+                                   {"contour_points", o.contour_points},
+                                   {"contour_step", o.contours.pixel_step},
+                                   {"contour_interval_voxels", o.contours.max_interval_voxels},
                                    {"object_region", o.object_region},
                                    {"region_margin", o.region_margin},
                                    {"poisson_depth", o.poisson.depth},
@@ -192,7 +199,7 @@ void MeshFromPhotos(const Options& o) {
 
   spdlog::info("[3/6] fusing depth maps");
   t = std::chrono::steady_clock::now();
-  const relume::FusionResult fused = relume::FuseDepthMaps(views, maps, fusion_options);
+  relume::FusionResult fused = relume::FuseDepthMaps(views, maps, fusion_options);
   std::vector<relume::DepthNormalMap>().swap(maps);
   spdlog::info(
       "{} consistent depth samples -> {} points (voxel {:.2f} mm, {} carved by the "
@@ -205,8 +212,22 @@ void MeshFromPhotos(const Options& o) {
         "overlap, or the cameras may be wrong",
         fused.points.size());
   }
+  if (o.contour_points && !shoot.masks_dir.empty()) {
+    const relume::ContourResult contours = relume::ContourPoints(
+        relume::LoadSilhouettes(shoot, cameras, views), fused.points, fused.voxel_size, o.contours);
+    relume::OrientedPoints& p = fused.points;
+    const relume::OrientedPoints& q = contours.points;
+    p.positions.insert(p.positions.end(), q.positions.begin(), q.positions.end());
+    p.normals.insert(p.normals.end(), q.normals.begin(), q.normals.end());
+    p.support.insert(p.support.end(), q.support.begin(), q.support.end());
+    spdlog::info(
+        "{} silhouette rays, {} confined by the other masks: {} contour points where "
+        "stereo left gaps",
+        contours.rays, contours.confined, contours.added);
+    summary["contour_points"] = contours.added;
+  }
   relume::WritePointsPly(run.Output() / "fused.ply", fused.points);
-  summary["fused_points"] = fused.points.size();
+  summary["fused_points"] = fused.points.size();  // with the contour points
   summary["voxel_size_m"] = fused.voxel_size;
   summary["object_region"] = fusion_options.region.Unbounded() ? "none" : "cameras";
   summary["points_outside_region"] = fused.outside_region;
@@ -291,6 +312,12 @@ int main(int argc, char** argv) {
                        "Drop fused points that are the front-most surface in less than this "
                        "share of the views facing them (mirrored phantoms; 0: keep all)")
             ->check(CLI::Range(0.0, 1.0))
+            ->capture_default_str();
+        app.add_flag("!--no-contour-points", o.contour_points,
+                     "Do not add the masks' silhouette points where stereo found no depth");
+        app.add_option("--contour-step", o.contours.pixel_step,
+                       "Cast a silhouette ray through every n-th mask boundary pixel")
+            ->check(CLI::PositiveNumber)
             ->capture_default_str();
         app.add_option("--voxel-size", o.fusion.voxel_size,
                        "Fusion voxel in metres (0: pixel size)")

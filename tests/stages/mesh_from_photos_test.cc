@@ -54,6 +54,9 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   EXPECT_LT(d.b_to_a.median, 0.003) << "truth -> mesh median " << d.b_to_a.median;
   const Json record = ReadJsonFile(ws / "mesh" / "record.json");
   EXPECT_GT(record["summary"]["fused_points"].get<int>(), 5000);
+  // The shoot has masks: silhouette points fill what stereo left (the underside, here).
+  EXPECT_NE(r.output.find("silhouette rays"), std::string::npos) << r.output;
+  EXPECT_GT(record["summary"]["contour_points"].get<int>(), 0);
   EXPECT_EQ(record["summary"]["views"].get<int>(), 24);
 
   // A second run is up to date; the separate stage reads the mesh.

@@ -1,0 +1,54 @@
+// Silhouette (contour) points: where stereo finds no depth, the masks still say where the
+// surface is. A ray through a mask's boundary grazes the object, and the other views' masks
+// confine the part of it inside the visual hull to a short segment around the point where it
+// touches (the contour generator; Cipolla & Giblin, "Visual Motion of Curves and Surfaces").
+// Polished metal under a camera flash is black but for its highlight, so PatchMatch leaves it
+// without depth; its silhouettes are still sharp.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "relume/camera.h"
+#include "relume/mvs_fusion.h"
+#include "relume/mvs_views.h"
+#include "relume/shoot.h"
+
+namespace relume {
+
+// A photo's camera at its mask's resolution (with the lens distortion: no resampling) and
+// the mask itself, 1 = object.
+struct SilhouetteView {
+  Camera camera;
+  std::vector<uint8_t> inside;
+  std::vector<uint8_t> inside_dilated;  // by one pixel: the tolerance of other views' tests
+  double depth_min = 0, depth_max = 0;  // along the optical axis, from the MVS view
+};
+
+// The masks of the MVS views (empty when the shoot has none), at full resolution.
+std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet& cameras,
+                                            const std::vector<MvsView>& views);
+
+struct ContourOptions {
+  int pixel_step = 2;  // every n-th boundary pixel of a mask
+  // The longest hull segment a point is taken from. A ray tangent to a surface of radius R
+  // stays within a pixel of it for ~2·sqrt(2·R·pixel): centimetres. But that error lies
+  // along the ray, in the tangent plane; the midpoint is within ~0.15 mm of torus_metal.
+  double max_interval_voxels = 40;
+  double fill_radius_voxels = 2;  // added only where no fused point is this close
+  void Check() const;
+};
+
+struct ContourResult {
+  OrientedPoints points;  // one per voxel, normals outward
+  size_t rays = 0;        // boundary rays cast
+  size_t confined = 0;    // of those, with one hull segment short enough
+  size_t added = 0;       // points that filled a gap in the fused points
+};
+
+// Contour points where `fused` has none within the fill radius. `voxel` (metres) sets the
+// step along each ray and the scale of the options.
+ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const OrientedPoints& fused,
+                            double voxel, const ContourOptions& options);
+
+}  // namespace relume

@@ -1,0 +1,174 @@
+#include "relume/mvs_contours.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include <tbb/parallel_for.h>
+#include <opencv2/imgproc.hpp>
+
+#include "relume/error.h"
+#include "relume/image.h"
+#include "relume/point_grid.h"
+
+namespace relume {
+
+void ContourOptions::Check() const {
+  if (pixel_step < 1) Fail("contours: the pixel step must be at least 1, not {}", pixel_step);
+  if (!(max_interval_voxels > 0)) Fail("contours: the longest hull segment must be positive");
+  if (!(fill_radius_voxels > 0)) Fail("contours: the fill radius must be positive");
+}
+
+std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet& cameras,
+                                            const std::vector<MvsView>& views) {
+  if (shoot.masks_dir.empty()) return {};
+  std::vector<SilhouetteView> out(views.size());
+  tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
+    const Camera* camera = cameras.Find(views[i].name);
+    if (camera == nullptr) Fail("{}: no camera for the mask", views[i].name);
+    const std::filesystem::path path = shoot.MaskPath(views[i].name);
+    const Image mask = ReadImage(path, /*assume_linear=*/true);
+    SilhouetteView& s = out[i];
+    s.camera = *camera;
+    s.camera.intrinsics = camera->intrinsics.Rescaled(mask.width, mask.height);
+    s.inside.resize(size_t(mask.width) * mask.height);
+    for (int y = 0; y < mask.height; ++y) {
+      for (int x = 0; x < mask.width; ++x)
+        s.inside[size_t(y) * mask.width + x] = mask.At(x, y, 0) >= 0.5f;
+    }
+    cv::Mat in(mask.height, mask.width, CV_8U, s.inside.data()), dilated;
+    cv::dilate(in, dilated, cv::Mat::ones(3, 3, CV_8U));
+    s.inside_dilated.assign(dilated.begin<uint8_t>(), dilated.end<uint8_t>());
+    s.depth_min = views[i].depth_min;
+    s.depth_max = views[i].depth_max;
+  });
+  return out;
+}
+
+namespace {
+
+// Whether x projects inside every other view's (dilated) mask; views it falls outside of, or
+// behind, do not carve.
+bool InHull(const std::vector<SilhouetteView>& views, size_t self, const glm::dvec3& x) {
+  for (size_t j = 0; j < views.size(); ++j) {
+    if (j == self) continue;
+    glm::dvec2 p;
+    if (!views[j].camera.Project(x, &p)) continue;
+    const int w = views[j].camera.intrinsics.width;
+    if (!views[j].inside_dilated[size_t(p.y) * w + size_t(p.x)]) return false;
+  }
+  return true;
+}
+
+using VoxelKey = std::tuple<int64_t, int64_t, int64_t>;
+
+struct Sum {
+  glm::dvec3 position{0.0}, normal{0.0};
+  int count = 0;
+};
+
+}  // namespace
+
+ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const OrientedPoints& fused,
+                            double voxel, const ContourOptions& options) {
+  options.Check();
+  if (!(voxel > 0)) Fail("contours: the voxel size must be positive");
+  ContourResult result;
+  // Per view, then merged in view order: the same points in the same order on every run.
+  std::vector<std::vector<std::pair<VoxelKey, Sum>>> per_view(views.size());
+  std::atomic<size_t> rays{0}, confined{0};
+  const double step = 0.5 * voxel, max_interval = options.max_interval_voxels * voxel;
+  tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
+    const SilhouetteView& v = views[i];
+    const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
+    // The outward normal of the silhouette from the blurred mask's gradient (a pixel's own
+    // neighbours give only four directions).
+    cv::Mat in(h, w, CV_8U, const_cast<uint8_t*>(v.inside.data())), soft, gx, gy;
+    in.convertTo(soft, CV_32F);
+    cv::GaussianBlur(soft, soft, cv::Size(7, 7), 1.5);
+    cv::Sobel(soft, gx, CV_32F, 1, 0);
+    cv::Sobel(soft, gy, CV_32F, 0, 1);
+    const glm::dvec3 centre = v.camera.Center(), forward = v.camera.Forward();
+    std::vector<std::pair<VoxelKey, Sum>>& found = per_view[i];
+    size_t boundary = 0;
+    for (int y = 1; y + 1 < h; ++y) {
+      for (int x = 1; x + 1 < w; ++x) {
+        const size_t k = size_t(y) * w + x;
+        if (!v.inside[k] ||
+            (v.inside[k - 1] && v.inside[k + 1] && v.inside[k - w] && v.inside[k + w])) {
+          continue;
+        }
+        if (boundary++ % size_t(options.pixel_step) != 0) continue;
+        const glm::dvec2 g(gx.at<float>(y, x), gy.at<float>(y, x));
+        if (glm::length(g) < 1e-6) continue;
+        const glm::dvec2 outward = -glm::normalize(g);
+        // The silhouette's edge lies half a pixel out from the boundary pixel's centre.
+        const glm::dvec2 edge = glm::dvec2(x + 0.5, y + 0.5) + 0.5 * outward;
+        const glm::dvec3 ray = v.camera.PixelRay(edge);
+        const double along = glm::dot(ray, forward);
+        if (!(along > 1e-6)) continue;
+        ++rays;
+        // The ray's stretches inside the other views' masks, between the view's depth range.
+        const double t0 = v.depth_min / along, t1 = v.depth_max / along;
+        int segments = 0;
+        double first = 0, last = 0, start = -1;
+        bool inside = false;
+        for (double t = t0; t <= t1 + step; t += step) {
+          const bool now = t <= t1 && InHull(views, i, centre + t * ray);
+          if (now && !inside) {
+            start = t;
+            ++segments;
+          }
+          if (!now && inside && segments == 1) {
+            first = start;
+            last = t - step;
+          }
+          inside = now;
+          if (segments > 1) break;
+        }
+        if (segments != 1 || !(last >= first) || last - first > max_interval) continue;
+        ++confined;
+        const glm::dvec3 point = centre + 0.5 * (first + last) * ray;
+        // The normal: perpendicular to the ray, towards the image-plane outward direction.
+        const glm::dvec3 beside = v.camera.PixelRay(edge + outward) - ray;
+        glm::dvec3 normal = beside - glm::dot(beside, ray) * ray;
+        if (!(glm::length(normal) > 0)) continue;
+        normal = glm::normalize(normal);
+        const glm::dvec3 cell = glm::floor(point / voxel);
+        Sum s;
+        s.position = point;
+        s.normal = normal;
+        s.count = 1;
+        found.push_back({{int64_t(cell.x), int64_t(cell.y), int64_t(cell.z)}, s});
+      }
+    }
+  });
+  std::map<VoxelKey, Sum> voxels;
+  for (const auto& found : per_view) {
+    for (const auto& [key, s] : found) {
+      Sum& sum = voxels[key];
+      sum.position += s.position;
+      sum.normal += s.normal;
+      sum.count += s.count;
+    }
+  }
+  result.rays = rays;
+  result.confined = confined;
+  const PointGrid grid(fused.positions, float(voxel));
+  const float radius = float(options.fill_radius_voxels * voxel);
+  for (const auto& [key, sum] : voxels) {
+    const glm::vec3 p(sum.position / double(sum.count));
+    if (!fused.positions.empty() && !grid.Nearest(p, 1, radius).empty()) continue;
+    const double length = glm::length(sum.normal);
+    if (!(length > 0)) continue;
+    result.points.positions.push_back(p);
+    result.points.normals.push_back(glm::vec3(sum.normal / length));
+    result.points.support.push_back(sum.count);
+  }
+  result.added = result.points.size();
+  return result;
+}
+
+}  // namespace relume

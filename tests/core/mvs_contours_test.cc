@@ -1,0 +1,104 @@
+// Silhouette points on the sample shoot (truth cameras, its 64 masks): on the truth surface,
+// with its normals, and added only where the fused points leave a gap.
+#include "relume/mvs_contours.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "relume/error.h"
+#include "relume/mesh.h"
+#include "relume/mesh_distance.h"
+#include "relume/shoot.h"
+#include "test_paths.h"
+
+namespace relume {
+namespace {
+
+struct Fixture {
+  std::vector<SilhouetteView> silhouettes;
+  Mesh truth;
+};
+
+const Fixture& Sample() {
+  static const Fixture f = [] {
+    Fixture x;
+    const auto root = testing::SampleShoot();
+    const Shoot shoot = LoadShoot(root / "shoot");
+    const CameraSet cameras = ReadCamerasJson(root / "truth" / "cameras.json");
+    MvsViewOptions o;
+    o.max_image_size = 160;  // only the depth ranges are used: the masks are read at full size
+    x.silhouettes = LoadSilhouettes(shoot, cameras, LoadMvsViews(shoot, cameras, {}, o));
+    x.truth = ReadMesh(root / "truth" / "mesh.obj");
+    return x;
+  }();
+  return f;
+}
+
+constexpr double kVoxel = 0.0007;  // about a photo pixel on the object
+
+float Quantile(std::vector<float> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[size_t(q * double(v.size() - 1))];
+}
+
+TEST(ContourPoints, LieOnTheSurfaceWithItsNormals) {
+  const Fixture& f = Sample();
+  ASSERT_EQ(f.silhouettes.size(), 64u);
+  EXPECT_EQ(f.silhouettes[0].camera.intrinsics.width, 800);
+  ContourOptions options;
+  options.pixel_step = 4;
+  const ContourResult r = ContourPoints(f.silhouettes, OrientedPoints(), kVoxel, options);
+  EXPECT_GT(r.rays, 10000u);
+  EXPECT_GT(r.confined, r.rays / 3);
+  ASSERT_GT(r.points.size(), 5000u);
+  EXPECT_EQ(r.added, r.points.size());
+  const TriangleGrid grid(f.truth);
+  std::vector<float> distance, angle;
+  for (size_t i = 0; i < r.points.size(); ++i) {
+    uint32_t face = 0;
+    glm::vec2 bary;
+    distance.push_back(grid.Closest(r.points.positions[i], &face, &bary));
+    const float c = glm::dot(f.truth.NormalAt(face, bary.x, bary.y), r.points.normals[i]);
+    angle.push_back(glm::degrees(std::acos(std::clamp(c, -1.0f, 1.0f))));
+  }
+  // Measured: median 0.15 mm, 90 % within 0.31 mm; normals median 2.8 degrees.
+  EXPECT_LT(Quantile(distance, 0.5), 0.25e-3f);
+  EXPECT_LT(Quantile(distance, 0.9), 0.5e-3f);
+  EXPECT_LT(Quantile(angle, 0.5), 5.0f);
+  EXPECT_LT(Quantile(angle, 0.9), 12.0f);
+}
+
+TEST(ContourPoints, FillOnlyWhereTheFusedPointsHaveAGap) {
+  const Fixture& f = Sample();
+  ContourOptions options;
+  options.pixel_step = 4;
+  // "Fused" points: the truth surface densely, but for its upper part (z > 0.05 m).
+  OrientedPoints fused;
+  for (const glm::vec3& p : SampleSurface(f.truth, 400000, 5)) {
+    if (p.z > 0.05f) continue;
+    fused.positions.push_back(p);
+    fused.normals.push_back(glm::vec3(0, 0, 1));
+    fused.support.push_back(1);
+  }
+  const ContourResult r = ContourPoints(f.silhouettes, fused, kVoxel, options);
+  ASSERT_GT(r.added, 200u);
+  EXPECT_LT(r.added, r.confined / 2);
+  size_t in_gap = 0;
+  for (const glm::vec3& p : r.points.positions) in_gap += p.z > 0.05f - 2 * kVoxel;
+  EXPECT_GT(double(in_gap), 0.95 * double(r.added));
+}
+
+TEST(ContourPoints, OptionsAreChecked) {
+  ContourOptions options;
+  options.pixel_step = 0;
+  EXPECT_THROW(options.Check(), Error);
+  options = ContourOptions();
+  options.max_interval_voxels = 0;
+  EXPECT_THROW(options.Check(), Error);
+  EXPECT_THROW(ContourPoints({}, OrientedPoints(), 0.0, ContourOptions()), Error);
+}
+
+}  // namespace
+}  // namespace relume
