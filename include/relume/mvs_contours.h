@@ -35,7 +35,10 @@ struct ContourOptions {
   // stays within a pixel of it for ~2·sqrt(2·R·pixel): centimetres. But that error lies
   // along the ray, in the tangent plane; the midpoint is within ~0.15 mm of torus_metal.
   double max_interval_voxels = 40;
-  double fill_radius_voxels = 2;  // added only where no fused point is this close
+  // Added only where no fused point is this close. On the truth rigs the silhouette points
+  // are as accurate as stereo's (0.15 mm median): at a third of a voxel all but duplicates go
+  // in (torus_metal 0.57 -> 0.54 mm Chamfer against 2 voxels; suzanne from photos 0.64 -> 0.62).
+  double fill_radius_voxels = 0.3;
   void Check() const;
 };
 

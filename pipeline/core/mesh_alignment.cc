@@ -36,6 +36,30 @@ struct Correspondence {
 
 Eigen::Vector3d ToEigen(const glm::dvec3& v) { return {v.x, v.y, v.z}; }
 
+// The Gauss-Newton step, only along what the surfaces constrain. A surface of revolution (a
+// torus, a vase) says nothing about a turn about its axis: the normal equations are singular
+// there and a plain solve lets that turn drift by their noise. Rotation and scale are measured
+// in metres at the object's size so that every direction has the units of a displacement;
+// directions with under 1e-3 of the strongest curvature are left where the cameras put them.
+Vector7 ConstrainedStep(const Eigen::Matrix<double, 7, 7>& normal, const Vector7& rhs,
+                        double size) {
+  Vector7 unit = Vector7::Ones();
+  unit.head<3>().setConstant(1 / size);
+  unit(6) = 1 / size;
+  const Eigen::Matrix<double, 7, 7> scaled = unit.asDiagonal() * normal * unit.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 7, 7>> eigen(scaled);
+  const Vector7 b = unit.asDiagonal() * rhs;
+  const double strongest = eigen.eigenvalues().maxCoeff();
+  Vector7 step = Vector7::Zero();
+  for (int i = 0; i < 7; ++i) {
+    const double lambda = eigen.eigenvalues()(i);
+    if (!(lambda > 1e-3 * strongest)) continue;
+    const Vector7 v = eigen.eigenvectors().col(i);
+    step -= v * (v.dot(b) / lambda);
+  }
+  return unit.asDiagonal() * step;
+}
+
 }  // namespace
 
 MeshAlignment AlignMeshToReference(const Mesh& mesh, const Mesh& reference,
@@ -102,8 +126,7 @@ MeshAlignment AlignMeshToReference(const Mesh& mesh, const Mesh& reference,
     result.rms_after = rms;
     result.matched = used;
     result.iterations = iteration + 1;
-    if (!options.with_scale) normal(6, 6) = 1;  // its column is zero
-    const Vector7 step = -normal.ldlt().solve(rhs);
+    const Vector7 step = ConstrainedStep(normal, rhs, size);
     if (!step.allFinite()) Fail("mesh alignment: the surfaces do not constrain a similarity");
     const Eigen::Vector3d w = step.head<3>();
     const double angle = w.norm();

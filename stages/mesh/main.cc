@@ -142,6 +142,7 @@ void MeshFromPhotos(const Options& o) {
                                    {"contour_points", o.contour_points},
                                    {"contour_step", o.contours.pixel_step},
                                    {"contour_interval_voxels", o.contours.max_interval_voxels},
+                                   {"contour_fill_voxels", o.contours.fill_radius_voxels},
                                    {"object_region", o.object_region},
                                    {"region_margin", o.region_margin},
                                    {"poisson_depth", o.poisson.depth},
@@ -317,6 +318,10 @@ int main(int argc, char** argv) {
                      "Do not add the masks' silhouette points where stereo found no depth");
         app.add_option("--contour-step", o.contours.pixel_step,
                        "Cast a silhouette ray through every n-th mask boundary pixel")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
+        app.add_option("--contour-fill-radius", o.contours.fill_radius_voxels,
+                       "Add a silhouette point only where no fused point is this close (voxels)")
             ->check(CLI::PositiveNumber)
             ->capture_default_str();
         app.add_option("--voxel-size", o.fusion.voxel_size,

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -60,6 +61,50 @@ TEST(MeshAlignment, UndoesASimilarityDespiteAHoleAndNoise) {
   const double after = MeasureChamfer(TransformMesh(recon, a.similarity), truth, 20000).a_to_b.mean;
   EXPECT_GT(before, 1e-3);   // the move is visible: over a millimetre
   EXPECT_LT(after, 0.2e-3);  // back to the noise (0.2 mm a coordinate: 0.16 mm mean along n)
+}
+
+// A torus about the z axis (radii R, r), closed.
+Mesh Torus(float big, float small, int around = 160, int tube = 48) {
+  Mesh m;
+  for (int i = 0; i < around; ++i) {
+    const float u = 2 * float(M_PI) * float(i) / float(around);
+    for (int j = 0; j < tube; ++j) {
+      const float v = 2 * float(M_PI) * float(j) / float(tube);
+      const float rho = big + small * std::cos(v);
+      m.positions.push_back({rho * std::cos(u), rho * std::sin(u), small * std::sin(v)});
+    }
+  }
+  auto at = [&](int i, int j) { return uint32_t((i % around) * tube + (j % tube)); };
+  for (int i = 0; i < around; ++i) {
+    for (int j = 0; j < tube; ++j) {
+      m.faces.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      m.faces.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  }
+  m.ComputeNormals();
+  return m;
+}
+
+// A torus says nothing about a turn about its axis: the alignment must leave that turn where
+// the cameras put it (here: none) while it still takes out the rest of the move.
+TEST(MeshAlignment, ASurfaceOfRevolutionDoesNotSpinAboutItsAxis) {
+  const Mesh truth = Torus(0.1f, 0.04f);
+  Similarity move;
+  move.scale = 1.005;
+  move.rotation = glm::dmat3(glm::rotate(glm::dmat4(1.0), glm::radians(0.3), glm::dvec3(1, 0, 0)));
+  move.translation = {0.001, 0.0005, -0.001};
+  MeshAlignmentOptions options;
+  options.samples = 20000;
+  options.reference_samples = 300000;
+  Mesh recon = TransformMesh(truth, Inverse(move));
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.0003f);
+  for (glm::vec3& p : recon.positions) p += glm::vec3(noise(rng), noise(rng), noise(rng));
+  const MeshAlignment a = AlignMeshToReference(recon, truth, options);
+  EXPECT_NEAR(a.similarity.scale, move.scale, 5e-4);
+  EXPECT_LT(RotationAngleDeg(a.similarity.rotation, move.rotation), 0.02);
+  const glm::dvec3 rim(0.14, 0.0, 0.0);  // on the outer equator: a spin would move it
+  EXPECT_LT(glm::length(a.similarity.Apply(rim) - move.Apply(rim)), 1e-4);
 }
 
 TEST(MeshAlignment, TheSameMeshStaysWhereItIs) {

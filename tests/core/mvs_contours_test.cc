@@ -74,6 +74,7 @@ TEST(ContourPoints, FillOnlyWhereTheFusedPointsHaveAGap) {
   const Fixture& f = Sample();
   ContourOptions options;
   options.pixel_step = 4;
+  options.fill_radius_voxels = 2;  // the default (a third of a voxel) keeps all but duplicates
   // "Fused" points: the truth surface densely, but for its upper part (z > 0.05 m).
   OrientedPoints fused;
   for (const glm::vec3& p : SampleSurface(f.truth, 400000, 5)) {
