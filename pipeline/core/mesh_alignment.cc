@@ -91,7 +91,7 @@ MeshAlignment AlignMeshToReference(const Mesh& mesh, const Mesh& reference,
       const glm::dvec3 x = s.Apply(glm::dvec3(sources[i]));
       const std::vector<uint32_t> nearest =
           grid.Nearest(glm::vec3(x), 1, float(options.max_distance));
-      found[i] = !nearest.empty();
+      found[i] = nearest.empty() ? 0 : 1;
       if (!found[i]) return;
       const Eigen::Vector3d n = ToEigen(glm::dvec3(target_normals[nearest[0]]));
       const Eigen::Vector3d arm = ToEigen(x - centre);
@@ -107,8 +107,10 @@ MeshAlignment AlignMeshToReference(const Mesh& mesh, const Mesh& reference,
       Fail("mesh alignment: only {} points of the mesh lie within {} m of the reference",
            magnitudes.size(), options.max_distance);
     }
-    const size_t keep = std::max<size_t>(7, size_t(options.keep_fraction * magnitudes.size()));
-    std::nth_element(magnitudes.begin(), magnitudes.begin() + (keep - 1), magnitudes.end());
+    const size_t keep =
+        std::max<size_t>(7, size_t(options.keep_fraction * double(magnitudes.size())));
+    std::nth_element(magnitudes.begin(), magnitudes.begin() + std::ptrdiff_t(keep - 1),
+                     magnitudes.end());
     const double cutoff = magnitudes[keep - 1];
     Eigen::Matrix<double, 7, 7> normal = Eigen::Matrix<double, 7, 7>::Zero();
     Vector7 rhs = Vector7::Zero();

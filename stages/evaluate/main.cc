@@ -29,7 +29,7 @@ relume::Json AlignToTruth(relume::Bundle* bundle, const relume::Mesh& truth_mesh
   glm::vec3 lo, hi;
   bundle->mesh.Bounds(&lo, &hi);
   const glm::dvec3 centre = 0.5 * glm::dvec3(lo + hi);
-  const relume::Json json = {
+  relume::Json json = {
       {"method", "point-to-plane ICP with scale onto truth/mesh.obj"},
       {"scale", s.scale},
       {"rotation_deg", relume::RotationAngleDeg(s.rotation, glm::dmat3(1.0))},

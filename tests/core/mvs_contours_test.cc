@@ -16,24 +16,21 @@
 namespace relume {
 namespace {
 
-struct Fixture {
-  std::vector<SilhouetteView> silhouettes;
-  Mesh truth;
-};
-
-const Fixture& Sample() {
-  static const Fixture f = [] {
-    Fixture x;
-    const auto root = testing::SampleShoot();
-    const Shoot shoot = LoadShoot(root / "shoot");
-    const CameraSet cameras = ReadCamerasJson(root / "truth" / "cameras.json");
+// The sample's masks with its truth cameras, and its truth mesh; loaded once.
+const std::vector<SilhouetteView>& SampleSilhouettes() {
+  static const std::vector<SilhouetteView> silhouettes = [] {
+    const Shoot shoot = LoadShoot(testing::SampleShoot() / "shoot");
+    const CameraSet cameras = ReadCamerasJson(testing::SampleShoot() / "truth" / "cameras.json");
     MvsViewOptions o;
     o.max_image_size = 160;  // only the depth ranges are used: the masks are read at full size
-    x.silhouettes = LoadSilhouettes(shoot, cameras, LoadMvsViews(shoot, cameras, {}, o));
-    x.truth = ReadMesh(root / "truth" / "mesh.obj");
-    return x;
+    return LoadSilhouettes(shoot, cameras, LoadMvsViews(shoot, cameras, {}, o));
   }();
-  return f;
+  return silhouettes;
+}
+
+const Mesh& SampleTruth() {
+  static const Mesh truth = ReadMesh(testing::SampleShoot() / "truth" / "mesh.obj");
+  return truth;
 }
 
 constexpr double kVoxel = 0.0007;  // about a photo pixel on the object
@@ -44,23 +41,23 @@ float Quantile(std::vector<float> v, double q) {
 }
 
 TEST(ContourPoints, LieOnTheSurfaceWithItsNormals) {
-  const Fixture& f = Sample();
-  ASSERT_EQ(f.silhouettes.size(), 64u);
-  EXPECT_EQ(f.silhouettes[0].camera.intrinsics.width, 800);
+  const std::vector<SilhouetteView>& silhouettes = SampleSilhouettes();
+  ASSERT_EQ(silhouettes.size(), 64u);
+  EXPECT_EQ(silhouettes[0].camera.intrinsics.width, 800);
   ContourOptions options;
   options.pixel_step = 4;
-  const ContourResult r = ContourPoints(f.silhouettes, OrientedPoints(), kVoxel, options);
+  const ContourResult r = ContourPoints(silhouettes, OrientedPoints(), kVoxel, options);
   EXPECT_GT(r.rays, 10000u);
   EXPECT_GT(r.confined, r.rays / 3);
   ASSERT_GT(r.points.size(), 5000u);
   EXPECT_EQ(r.added, r.points.size());
-  const TriangleGrid grid(f.truth);
+  const TriangleGrid grid(SampleTruth());
   std::vector<float> distance, angle;
   for (size_t i = 0; i < r.points.size(); ++i) {
     uint32_t face = 0;
     glm::vec2 bary;
     distance.push_back(grid.Closest(r.points.positions[i], &face, &bary));
-    const float c = glm::dot(f.truth.NormalAt(face, bary.x, bary.y), r.points.normals[i]);
+    const float c = glm::dot(SampleTruth().NormalAt(face, bary.x, bary.y), r.points.normals[i]);
     angle.push_back(glm::degrees(std::acos(std::clamp(c, -1.0f, 1.0f))));
   }
   // Measured: median 0.15 mm, 90 % within 0.31 mm; normals median 2.8 degrees.
@@ -71,19 +68,18 @@ TEST(ContourPoints, LieOnTheSurfaceWithItsNormals) {
 }
 
 TEST(ContourPoints, FillOnlyWhereTheFusedPointsHaveAGap) {
-  const Fixture& f = Sample();
   ContourOptions options;
   options.pixel_step = 4;
   options.fill_radius_voxels = 2;  // the default (a third of a voxel) keeps all but duplicates
   // "Fused" points: the truth surface densely, but for its upper part (z > 0.05 m).
   OrientedPoints fused;
-  for (const glm::vec3& p : SampleSurface(f.truth, 400000, 5)) {
+  for (const glm::vec3& p : SampleSurface(SampleTruth(), 400000, 5)) {
     if (p.z > 0.05f) continue;
     fused.positions.push_back(p);
     fused.normals.push_back(glm::vec3(0, 0, 1));
     fused.support.push_back(1);
   }
-  const ContourResult r = ContourPoints(f.silhouettes, fused, kVoxel, options);
+  const ContourResult r = ContourPoints(SampleSilhouettes(), fused, kVoxel, options);
   ASSERT_GT(r.added, 200u);
   EXPECT_LT(r.added, r.confined / 2);
   size_t in_gap = 0;
