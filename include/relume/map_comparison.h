@@ -23,6 +23,8 @@ struct TruthCorrespondence {
   std::vector<float> distance;    // to the truth surface (m); 0 with the same layout
 };
 TruthCorrespondence CorrespondToTruth(const Bundle& bundle, const Mesh& truth_mesh);
+// Without a truth mesh: the bundle is taken to share the truth maps' UV layout (no normals).
+TruthCorrespondence AssumeSameLayout(const Bundle& bundle);
 
 // Returns {diffuse_albedo_psnr, f0_metal_median_relative_error, f0_dielectric_median_abs_dev,
 // ggx_alpha_median_abs_error, texels} as JSON; refuses truth maps that are missing.

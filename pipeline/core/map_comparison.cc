@@ -137,12 +137,11 @@ TruthCorrespondence CorrespondToTruth(const Bundle& bundle, const Mesh& truth_me
   out.normal.assign(atlas.Count(), glm::vec3(0.0f));
   out.distance.assign(atlas.Count(), 0.0f);
   if (out.same_layout) {
+    out = AssumeSameLayout(bundle);
     const TexelAtlas on_truth = RasterizeAtlas(truth_mesh, res);
     for (size_t t = 0; t < atlas.Count(); ++t) {
       const uint32_t texel = atlas.texel_of_index[t];
-      const int x = int(texel % res), y = int(texel / res);
-      out.uv[t] = {(float(x) + 0.5f) / float(res), 1.0f - (float(y) + 0.5f) / float(res)};
-      const int k = on_truth.Lookup(x, y);
+      const int k = on_truth.Lookup(int(texel % res), int(texel / res));
       if (k >= 0) out.normal[t] = on_truth.normals[size_t(k)];
     }
     return out;
@@ -156,6 +155,22 @@ TruthCorrespondence CorrespondToTruth(const Bundle& bundle, const Mesh& truth_me
     out.uv[t] = truth_mesh.UvAt(face, bary.x, bary.y);
     out.normal[t] = truth_mesh.NormalAt(face, bary.x, bary.y);
   });
+  return out;
+}
+
+TruthCorrespondence AssumeSameLayout(const Bundle& bundle) {
+  const TexelAtlas& atlas = bundle.atlas;
+  const int res = atlas.resolution;
+  TruthCorrespondence out;
+  out.same_layout = true;
+  out.uv.resize(atlas.Count());
+  out.normal.assign(atlas.Count(), glm::vec3(0.0f));
+  out.distance.assign(atlas.Count(), 0.0f);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % res), y = int(texel / res);
+    out.uv[t] = {(float(x) + 0.5f) / float(res), 1.0f - (float(y) + 0.5f) / float(res)};
+  }
   return out;
 }
 

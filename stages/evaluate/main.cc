@@ -29,14 +29,13 @@ relume::Json AlignToTruth(relume::Bundle* bundle, const relume::Mesh& truth_mesh
   glm::vec3 lo, hi;
   bundle->mesh.Bounds(&lo, &hi);
   const glm::dvec3 centre = 0.5 * glm::dvec3(lo + hi);
-  relume::Json json = {
-      {"method", "point-to-plane ICP with scale onto truth/mesh.obj"},
-      {"scale", s.scale},
-      {"rotation_deg", relume::RotationAngleDeg(s.rotation, glm::dmat3(1.0))},
-      {"centre_shift_mm", 1e3 * glm::length(s.Apply(centre) - centre)},
-      {"rms_before_mm", 1e3 * a.rms_before},
-      {"rms_after_mm", 1e3 * a.rms_after},
-      {"iterations", a.iterations}};
+  relume::Json json = {{"method", "point-to-plane ICP with scale onto truth/mesh.obj"},
+                       {"scale", s.scale},
+                       {"rotation_deg", relume::RotationAngleDeg(s.rotation, glm::dmat3(1.0))},
+                       {"centre_shift_mm", 1e3 * glm::length(s.Apply(centre) - centre)},
+                       {"rms_before_mm", 1e3 * a.rms_before},
+                       {"rms_after_mm", 1e3 * a.rms_after},
+                       {"iterations", a.iterations}};
   spdlog::info(
       "aligned the bundle to the truth mesh: scale {:.5f}, rotation {:.4f} deg, centre moved "
       "{:.3f} mm; point-to-plane RMS {:.3f} -> {:.3f} mm ({} iterations)",
@@ -52,7 +51,7 @@ int main(int argc, char** argv) {
   std::string bundle_dir, truth_dir, out_dir;
   std::vector<std::string> maps_source = {"fitted"};
   std::vector<std::string> light_types;
-  std::string align = "mesh";
+  std::string align = "auto";
   relume::RenderFlags flags = relume::RenderFlags::ForMeasurement();
   return relume::StageMain(
       "evaluate", argc, argv,
@@ -74,8 +73,9 @@ int main(int argc, char** argv) {
                "--align", align,
                "mesh: first fit the bundle's frame to truth/mesh.obj (a similarity, by "
                "point-to-plane ICP), as a reconstruction from photos alone is known only up "
-               "to one; none: take the bundle's frame as the truth's")
-            ->check(CLI::IsMember({"mesh", "none"}))
+               "to one; none: take the bundle's frame as the truth's; auto: mesh when the "
+               "truth has mesh.obj")
+            ->check(CLI::IsMember({"auto", "mesh", "none"}))
             ->capture_default_str();
         flags.Declare(app);
       },
@@ -87,13 +87,13 @@ int main(int argc, char** argv) {
         const relume::Mesh truth_mesh =
             has_truth_mesh ? relume::ReadMesh(truth / "mesh.obj") : relume::Mesh();
         relume::Json alignment = "none";
-        if (align == "mesh") {
-          if (!has_truth_mesh)
-            relume::Fail("{}: no mesh.obj to align the bundle to (use --align none)", truth_dir);
-          alignment = AlignToTruth(&bundle, truth_mesh);
-        }
+        if (align == "mesh" && !has_truth_mesh)
+          relume::Fail("{}: no mesh.obj to align the bundle to (use --align none)", truth_dir);
+        if (align == "auto" && !has_truth_mesh)
+          spdlog::info("{} has no mesh.obj: the bundle's frame is taken as the truth's", truth_dir);
+        if (align != "none" && has_truth_mesh) alignment = AlignToTruth(&bundle, truth_mesh);
         // Where the texels lie in the truth maps: after the alignment, which moves them.
-        relume::TruthCorrespondence correspondence;
+        relume::TruthCorrespondence correspondence = relume::AssumeSameLayout(bundle);
         if (has_truth_mesh) {
           correspondence = relume::CorrespondToTruth(bundle, truth_mesh);
           if (!correspondence.same_layout) {
@@ -108,9 +108,6 @@ int main(int argc, char** argv) {
         const bool fitted_maps = maps_source == std::vector<std::string>{"fitted"};
         if (maps_source == std::vector<std::string>{"truth"}) maps_source = relume::TruthMapRoles();
         if (!fitted_maps) {
-          if (!has_truth_mesh)
-            relume::Fail("{}: --maps needs mesh.obj to place the truth maps on the bundle",
-                         truth_dir);
           bundle.maps =
               relume::TruthMapsOnAtlas(bundle, truth / "maps", correspondence, maps_source);
         }
@@ -182,13 +179,11 @@ int main(int argc, char** argv) {
             {"mask", "alpha >= 0.5 of <view>_flash.exr"},
             {"images", images},
             {"means_by_light_type", means}};
-        if (has_truth_mesh) {
-          metrics["truth_lookup"] = correspondence.same_layout
-                                        ? "uv (the bundle's mesh has the truth's UVs)"
-                                        : "closest point of the truth mesh";
-        }
-        if (fitted_maps && has_truth_mesh &&
-            relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
+        metrics["truth_lookup"] = !has_truth_mesh ? "uv (assumed: the truth has no mesh.obj)"
+                                  : correspondence.same_layout
+                                      ? "uv (the bundle's mesh has the truth's UVs)"
+                                      : "closest point of the truth mesh";
+        if (fitted_maps && relume::fs::exists(truth / "maps" / "diffuse_albedo.exr")) {
           metrics["maps"] = relume::CompareWithTruthMaps(bundle, truth / "maps", correspondence);
           spdlog::info("maps: {}", metrics["maps"].dump());
         }

@@ -294,6 +294,9 @@ TEST_F(PipelineTest, EvaluateWritesFiniteMetrics) {
   EXPECT_GT(means["flash"]["ssim"].get<double>(), 0.5);
   EXPECT_LE(means["flash"]["ssim"].get<double>(), 1.0);
   EXPECT_TRUE(metrics.contains("maps"));
+  // This trimmed truth has no mesh.obj: nothing to align to, the maps taken at the same UVs.
+  EXPECT_EQ(metrics["alignment"], "none");
+  EXPECT_NE(metrics["truth_lookup"].get<std::string>().find("assumed"), std::string::npos);
 }
 
 }  // namespace
