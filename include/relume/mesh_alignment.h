@@ -20,7 +20,6 @@ struct MeshAlignmentOptions {
   // `max_distance` (metres): holes and stray surfaces of a reconstruction have no counterpart.
   double keep_fraction = 0.9;
   double max_distance = 0.01;
-  bool with_scale = true;
   void Check() const;
 };
 

@@ -97,7 +97,7 @@ MeshAlignment AlignMeshToReference(const Mesh& mesh, const Mesh& reference,
       const Eigen::Vector3d arm = ToEigen(x - centre);
       Correspondence& m = matches[i];
       m.residual = n.dot(ToEigen(x - glm::dvec3(targets[nearest[0]])));
-      m.jacobian << arm.cross(n), n, options.with_scale ? n.dot(arm) : 0.0;
+      m.jacobian << arm.cross(n), n, n.dot(arm);
     });
     std::vector<double> magnitudes;
     for (size_t i = 0; i < sources.size(); ++i) {

@@ -113,22 +113,15 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
         // The ray's stretches inside the other views' masks, between the view's depth range.
         const double t0 = v.depth_min / along, t1 = v.depth_max / along;
         int segments = 0;
-        double first = 0, last = 0, start = -1;
+        double first = 0, last = 0;  // the (first) segment's ends
         bool inside = false;
-        for (double t = t0; t <= t1 + step; t += step) {
+        for (double t = t0; t <= t1 + step && segments <= 1; t += step) {
           const bool now = t <= t1 && InHull(views, i, centre + t * ray);
-          if (now && !inside) {
-            start = t;
-            ++segments;
-          }
-          if (!now && inside && segments == 1) {
-            first = start;
-            last = t - step;
-          }
+          if (now && !inside && ++segments == 1) first = t;
+          if (!now && inside) last = t - step;
           inside = now;
-          if (segments > 1) break;
         }
-        if (segments != 1 || !(last >= first) || last - first > max_interval) continue;
+        if (segments != 1 || last - first > max_interval) continue;
         ++confined;
         const glm::dvec3 point = centre + 0.5 * (first + last) * ray;
         // The normal: perpendicular to the ray, towards the image-plane outward direction.

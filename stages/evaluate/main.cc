@@ -93,16 +93,15 @@ int main(int argc, char** argv) {
           spdlog::info("{} has no mesh.obj: the bundle's frame is taken as the truth's", truth_dir);
         if (align != "none" && has_truth_mesh) alignment = AlignToTruth(&bundle, truth_mesh);
         // Where the texels lie in the truth maps: after the alignment, which moves them.
-        relume::TruthCorrespondence correspondence = relume::AssumeSameLayout(bundle);
-        if (has_truth_mesh) {
-          correspondence = relume::CorrespondToTruth(bundle, truth_mesh);
-          if (!correspondence.same_layout) {
-            spdlog::info(
-                "the bundle's mesh is not the truth's: texels take the truth maps at their "
-                "closest truth point (median distance {:.3f} mm)",
-                1e3 * relume::Median(std::vector<double>(correspondence.distance.begin(),
-                                                         correspondence.distance.end())));
-          }
+        const relume::TruthCorrespondence correspondence =
+            has_truth_mesh ? relume::CorrespondToTruth(bundle, truth_mesh)
+                           : relume::AssumeSameLayout(bundle);
+        if (!correspondence.same_layout) {
+          spdlog::info(
+              "the bundle's mesh is not the truth's: texels take the truth maps at their "
+              "closest truth point (median distance {:.3f} mm)",
+              1e3 * relume::Median(std::vector<double>(correspondence.distance.begin(),
+                                                       correspondence.distance.end())));
         }
         // "truth" is every role; the list is validated before any rendering starts.
         const bool fitted_maps = maps_source == std::vector<std::string>{"fitted"};
