@@ -25,6 +25,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -37,7 +38,7 @@ target_compile_definitions(relume_core PUBLIC RELUME_VERSION="${PROJECT_VERSION}
 target_link_libraries(relume_core PUBLIC
   Eigen3::Eigen Ceres::ceres embree OpenImageIO::OpenImageIO OpenMeshCore OpenMeshTools
   glm::glm ${OpenCV_LIBS} TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json
-  spdlog::spdlog tomlplusplus::tomlplusplus Threads::Threads)
+  spdlog::spdlog tomlplusplus::tomlplusplus Threads::Threads SQLite::SQLite3)
 target_include_directories(relume_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # Stage executables: stages/<name>/main.cc -> relume_<name>.

@@ -9,6 +9,7 @@ PACKAGES=(
   libceres-dev libembree-dev libopenimageio-dev openimageio-tools libopenmesh-dev
   libglm-dev libopencv-dev libtbb-dev libcli11-dev nlohmann-json3-dev
   libspdlog-dev libfmt-dev libgtest-dev libeigen3-dev libopenexr-dev libtomlplusplus-dev
+  libsqlite3-dev  # relume matches SIFT descriptors read from COLMAP's database
   # relume report's test opens the report in headless Chromium
   chromium
   # export_test imports the .glb with Blender, whose glTF importer needs numpy (not a Depends)

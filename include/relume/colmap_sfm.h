@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "relume/colmap_model.h"
+#include "relume/match_pairs.h"
 #include "relume/stray_cameras.h"
 
 namespace relume {
@@ -30,6 +31,10 @@ struct ColmapSfmOptions {
   // "auto": exhaustive up to `exhaustive_max_photos`, else sequential (photos in capture order).
   std::string matcher = "auto";  // auto | exhaustive | sequential
   int exhaustive_max_photos = 80;
+  // Who compares the descriptors of a pair: "relume" (MatchSiftDescriptors: exact nearest
+  // neighbours, 4 times as fast as COLMAP 3.8's kd-tree search here; COLMAP then verifies
+  // them) or "colmap" (its own matchers). A vocabulary tree always uses COLMAP's.
+  std::string descriptor_matching = "relume";
   int sequential_overlap = 15;
   std::filesystem::path vocab_tree;  // turns on loop detection in sequential matching
   // Sequential matching's second pass (without a vocabulary tree, which Debian does not ship):
@@ -70,11 +75,6 @@ struct ColmapSfmResult {
   std::vector<std::string> camera_groups;  // "lens": one description per group, with its count
   std::string colmap_version;              // e.g. "3.8"
 };
-
-// The loop-closing pairs of sequential matching's second pass (see keyframe_every), photos in
-// capture order.
-std::vector<std::pair<std::string, std::string>> KeyframePairs(
-    const std::vector<std::string>& photos, int overlap, int keyframe_every);
 
 // Median over the model's photos of the share of an 8 x 8 grid over the frame whose cells
 // hold at least 3 of the sparse points the photo observes.

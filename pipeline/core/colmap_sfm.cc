@@ -36,6 +36,7 @@
 #include "relume/error.h"
 #include "relume/exif.h"
 #include "relume/files.h"
+#include "relume/sift_matching.h"
 #include "relume/statistics.h"
 
 extern char** environ;
@@ -327,26 +328,6 @@ std::vector<std::string> ListedOptions(
   return args;
 }
 
-}  // namespace
-
-std::vector<std::pair<std::string, std::string>> KeyframePairs(
-    const std::vector<std::string>& photos, int overlap, int keyframe_every) {
-  const int n = static_cast<int>(photos.size());
-  const int k = keyframe_every > 0 ? keyframe_every : std::max(1, (n + 14) / 15);
-  std::vector<std::pair<std::string, std::string>> pairs;
-  for (int key = 0; key < n; key += k) {
-    for (int i = 0; i < n; ++i) {
-      // Sequential matching already has |i − key| ≤ overlap; a pair between two keyframes is
-      // listed once.
-      if (std::abs(i - key) <= overlap || (i % k == 0 && i < key)) continue;
-      pairs.emplace_back(photos[size_t(key)], photos[size_t(i)]);
-    }
-  }
-  return pairs;
-}
-
-namespace {
-
 struct LensGroup {
   std::string description;
   std::vector<std::string> photos;
@@ -537,6 +518,9 @@ void ColmapSfmOptions::Check() const {
   }
   if (exhaustive_max_photos < 2) Fail("colmap: exhaustive_max_photos must be at least 2");
   if (sequential_overlap < 1) Fail("colmap: sequential_overlap must be at least 1");
+  if (descriptor_matching != "relume" && descriptor_matching != "colmap") {
+    Fail("colmap: descriptor matching '{}' is not relume or colmap", descriptor_matching);
+  }
   if (keyframe_every < -1) Fail("colmap: keyframe_every must be -1 (off), 0 (auto) or positive");
   if (!vocab_tree.empty() && !fs::is_regular_file(vocab_tree)) {
     Fail("colmap: vocabulary tree '{}' does not exist", vocab_tree.string());
@@ -626,38 +610,66 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   const bool exhaustive =
       o.matcher == "exhaustive" ||
       (o.matcher == "auto" && static_cast<int>(photos.size()) <= o.exhaustive_max_photos);
-  const std::string matcher = exhaustive ? "exhaustive_matcher" : "sequential_matcher";
-  spdlog::info("[2/3] {} matching", exhaustive ? "exhaustive" : "sequential");
-  std::vector<std::string> match = {matcher, "--database_path", database.string()};
-  if (!exhaustive) {
-    match.insert(match.end(),
-                 {"--SequentialMatching.overlap", std::to_string(o.sequential_overlap),
-                  "--SequentialMatching.loop_detection", o.vocab_tree.empty() ? "0" : "1"});
-    if (!o.vocab_tree.empty()) {
-      match.insert(match.end(), {"--SequentialMatching.vocab_tree_path", o.vocab_tree.string()});
-    }
-  }
-  AddOptions(colmap.Capture({matcher, "-h"}), version, "Matching",
-             {{"use_gpu", "0"}, {"num_threads", threads}}, &match);
-  colmap.Run("matching", match);
-  if (!exhaustive && o.keyframe_every >= 0 && o.vocab_tree.empty()) {
-    const std::vector<std::pair<std::string, std::string>> pairs =
-        KeyframePairs(photos, o.sequential_overlap, o.keyframe_every);
-    spdlog::info("[2/3] loop-closing pass: {} pairs against keyframes", pairs.size());
-    std::string list;
-    for (const auto& [a, b] : pairs) list += a + " " + b + "\n";
-    const fs::path list_path = o.work_dir / "keyframe_pairs.txt";
-    WriteTextFileAtomic(list_path, list);
+  const bool keyframes = !exhaustive && o.keyframe_every >= 0 && o.vocab_tree.empty();
+  // COLMAP's `matches_importer`: verifies the raw matches of a list, or matches and verifies
+  // the pairs of one.
+  auto import_matches = [&](const fs::path& list_path, const std::string& type,
+                            const std::string& label) {
     std::vector<std::string> import = {"matches_importer",
                                        "--database_path",
                                        database.string(),
                                        "--match_list_path",
                                        list_path.string(),
                                        "--match_type",
-                                       "pairs"};
+                                       type};
     AddOptions(colmap.Capture({"matches_importer", "-h"}), version, "Matching",
                {{"use_gpu", "0"}, {"num_threads", threads}}, &import);
-    colmap.Run("keyframe matching", import);
+    colmap.Run(label, import);
+  };
+  if (o.descriptor_matching == "relume" && o.vocab_tree.empty()) {
+    const PhotoPairs sequential =
+        exhaustive ? ExhaustivePairs(photos) : SequentialPairs(photos, o.sequential_overlap);
+    const PhotoPairs pairs = UnionOfPairs(
+        sequential,
+        keyframes ? KeyframePairs(photos, o.sequential_overlap, o.keyframe_every) : PhotoPairs{});
+    spdlog::info("[2/3] {} matching: {} pairs{}", exhaustive ? "exhaustive" : "sequential",
+                 pairs.size(),
+                 keyframes ? fmt::format(" ({} of them loop-closing, against keyframes)",
+                                         pairs.size() - sequential.size())
+                           : "");
+    const auto start = std::chrono::steady_clock::now();
+    const fs::path raw = o.work_dir / "raw_matches.txt";
+    const RawMatchSummary summary =
+        WriteRawMatches(database, pairs, SiftMatchOptions{}, raw, "descriptor matching");
+    spdlog::info(
+        "  descriptor matching done in {:.1f} s: {} of {} pairs with {}+ matches ({} in all)",
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+        summary.pairs_written, summary.pairs, SiftMatchOptions{}.min_num_matches, summary.matches);
+    import_matches(raw, "raw", "geometric verification");
+  } else {
+    const std::string matcher = exhaustive ? "exhaustive_matcher" : "sequential_matcher";
+    spdlog::info("[2/3] {} matching by COLMAP", exhaustive ? "exhaustive" : "sequential");
+    std::vector<std::string> match = {matcher, "--database_path", database.string()};
+    if (!exhaustive) {
+      match.insert(match.end(),
+                   {"--SequentialMatching.overlap", std::to_string(o.sequential_overlap),
+                    "--SequentialMatching.loop_detection", o.vocab_tree.empty() ? "0" : "1"});
+      if (!o.vocab_tree.empty()) {
+        match.insert(match.end(), {"--SequentialMatching.vocab_tree_path", o.vocab_tree.string()});
+      }
+    }
+    AddOptions(colmap.Capture({matcher, "-h"}), version, "Matching",
+               {{"use_gpu", "0"}, {"num_threads", threads}}, &match);
+    colmap.Run("matching", match);
+    if (keyframes) {
+      const PhotoPairs pairs = KeyframePairs(photos, o.sequential_overlap, o.keyframe_every);
+      spdlog::info("[2/3] loop-closing pass: {} pairs against keyframes", pairs.size());
+      std::string list;
+      for (const auto& [a, b] : pairs) list += a + " " + b + "\n";
+      const fs::path list_path = o.work_dir / "keyframe_pairs.txt";
+      WriteTextFileAtomic(list_path, list);
+      import_matches(list_path, "pairs", "keyframe matching");
+    }
   }
 
   std::vector<std::string> mapper_inputs = {"--database_path",      database.string(),

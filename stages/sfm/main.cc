@@ -130,6 +130,7 @@ std::map<std::string, relume::PhotoExif> ReadablePhotos(const relume::Shoot& sho
 int main(int argc, char** argv) {
   std::string shoot_dir, workspace, import_cameras,
       colmap = "colmap", matcher = "auto", camera_grouping = "lens",
+      descriptor_matching = relume::ColmapSfmOptions().descriptor_matching,
       camera_model = relume::ColmapSfmOptions().camera_model,
       refine_principal_point = relume::ColmapSfmOptions().refine_principal_point;
   ScaleOptions scale_options;
@@ -149,6 +150,11 @@ int main(int argc, char** argv) {
             ->type_name("PATH");
         app.add_option("--colmap", colmap, "The colmap program");
         app.add_option("--matcher", matcher, "COLMAP matching: auto, exhaustive, sequential");
+        app.add_option("--descriptor-matching", descriptor_matching,
+                       "Who compares the SIFT descriptors: relume (exact, fast on the CPU; "
+                       "COLMAP verifies) or colmap (its own matchers)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"relume", "colmap"}));
         app.add_option("--camera-grouping", camera_grouping,
                        "Photos sharing intrinsics in COLMAP: lens (EXIF body+lens+focal), folder, "
                        "photo")
@@ -201,6 +207,7 @@ int main(int argc, char** argv) {
         if (!scale_options.reference.empty()) inputs.push_back(scale_options.reference);
         relume::Json params = {{"import_cameras", !import_cameras.empty()},
                                {"matcher", matcher},
+                               {"descriptor_matching", descriptor_matching},
                                {"camera_grouping", camera_grouping},
                                {"camera_model", camera_model},
                                {"refine_principal_point", refine_principal_point},
@@ -235,6 +242,7 @@ int main(int argc, char** argv) {
           options.work_dir = run.Output() / "colmap";
           options.colmap = colmap;
           options.matcher = matcher;
+          options.descriptor_matching = descriptor_matching;
           options.camera_grouping = camera_grouping;
           options.camera_model = camera_model;
           options.refine_principal_point = refine_principal_point;

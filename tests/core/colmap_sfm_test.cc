@@ -236,6 +236,8 @@ TEST(ColmapSfm, RunsColmapOnEightPhotos) {
   ASSERT_EQ(r.model.image_ids.size(), r.model.cameras.cameras.size());
   for (const SparsePoint& p : r.model.points) EXPECT_GE(p.track_images.size(), 2u);
   EXPECT_TRUE(fs::exists(o.work_dir / "colmap.log"));
+  // relume matched the descriptors (the default) and COLMAP verified its list.
+  EXPECT_GT(fs::file_size(o.work_dir / "raw_matches.txt"), 100u);
 
   // What WriteColmapTextModel writes, COLMAP itself reads (and its binary output reads back).
   const fs::path text = o.work_dir / "text";
