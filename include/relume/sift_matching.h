@@ -43,7 +43,8 @@ struct RawMatchSummary {
 // Matches each pair of photos (names as in the database) with the descriptors of a COLMAP
 // database and writes them as COLMAP's raw match list ("a.jpg b.jpg", one "i j" line per
 // match, a blank line), atomically, for `colmap matches_importer --match_type raw`. Parallel
-// over pairs; shows progress under `label`. Fails naming the database or a photo it lacks.
+// over pairs; shows progress under `label`. A photo the database lacks is left out, with a
+// warning; a missing or malformed database fails, naming it.
 RawMatchSummary WriteRawMatches(const std::filesystem::path& database,
                                 const std::vector<std::pair<std::string, std::string>>& pairs,
                                 const SiftMatchOptions& options,

@@ -100,15 +100,22 @@ RawMatchSummary WriteRawMatches(const std::filesystem::path& database,
   const ColmapDatabase db(database);
   const std::map<std::string, int> ids = db.ImageIds();
   // Each photo's descriptors once (the Rodin's 400: 124 MB), read before the parallel part:
-  // SQLite handles are not shared between threads here.
+  // SQLite handles are not shared between threads here. A photo COLMAP did not extract is
+  // left out of matching, as COLMAP's own matchers leave it.
   std::map<std::string, SiftDescriptors> descriptors;
+  std::vector<std::string> absent;
   for (const auto& [first, second] : pairs) {
     for (const std::string* name : {&first, &second}) {
       if (descriptors.count(*name) != 0) continue;
       const auto id = ids.find(*name);
-      if (id == ids.end()) Fail("{}: no photo {} in the database", database.string(), *name);
-      descriptors.emplace(*name, db.Descriptors(id->second));
+      if (id == ids.end()) absent.push_back(*name);
+      descriptors.emplace(*name,
+                          id == ids.end() ? SiftDescriptors(0, 128) : db.Descriptors(id->second));
     }
+  }
+  if (!absent.empty()) {
+    spdlog::warn("{} photo(s) are not in {} and are left out of matching (first: {})",
+                 absent.size(), database.string(), absent.front());
   }
 
   std::vector<std::string> texts(pairs.size());

@@ -191,13 +191,13 @@ TEST(WriteRawMatches, ReadsColmapsDatabaseAndWritesWhatColmapImports) {
       database.string(), raw.string(), (dir / "verify.log").string());
   EXPECT_EQ(std::system(verify.c_str()), 0);
 
-  // A photo the database lacks, and a file that is not a database, are named.
-  try {
-    WriteRawMatches(database, {{names[0], "nothere.png"}}, SiftMatchOptions{}, raw, "test");
-    ADD_FAILURE() << "expected an error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("nothere.png"), std::string::npos) << e.what();
-  }
+  // A photo the database lacks is left out (COLMAP extracted nothing of it); a file that is
+  // not a database is named.
+  const RawMatchSummary absent =
+      WriteRawMatches(database, {{names[0], "nothere.png"}}, SiftMatchOptions{}, raw, "test");
+  EXPECT_EQ(absent.pairs, 1);
+  EXPECT_EQ(absent.pairs_written, 0);
+  EXPECT_EQ(fs::file_size(raw), 0u);
   std::ofstream(dir / "junk.db") << "not sqlite";
   try {
     ColmapDatabase junk(dir / "junk.db");

@@ -258,23 +258,26 @@ TEST_F(ColmapTest, ColmapMissingFromPath) {
 }
 
 TEST_F(ColmapTest, ColmapFailsHalfWay) {
+  if (!fs::exists("/usr/bin/colmap")) GTEST_SKIP() << "colmap is not installed";
   CopyShootAndWorkspace();
   const fs::path bin = dir_ / "fake-bin";
   fs::create_directories(bin);
-  // Extraction succeeds, matching dies the way an out-of-memory COLMAP does.
-  std::ofstream(bin / "colmap") << "#!/bin/sh\n"
-                                   "case \"$1\" in\n"
-                                   "  help) echo 'COLMAP 3.8'; exit 0 ;;\n"
-                                   "  *) [ \"$2\" = -h ] && exit 0 ;;\n"
-                                   "esac\n"
-                                   "case \"$1\" in\n"
-                                   "  feature_extractor) echo 'Processed file [1/64]'; exit 0 ;;\n"
-                                   "  *) echo 'fake colmap: std::bad_alloc' >&2; exit 3 ;;\n"
-                                   "esac\n";
+  // The real COLMAP extracts (small, so quick) features and relume matches them; verifying the
+  // matches dies the way an out-of-memory COLMAP does.
+  std::ofstream(bin / "colmap")
+      << "#!/bin/sh\n"
+         "case \"$1\" in\n"
+         "  help) exec /usr/bin/colmap \"$@\" ;;\n"
+         "  *) [ \"$2\" = -h ] && exec /usr/bin/colmap \"$@\" ;;\n"
+         "esac\n"
+         "case \"$1\" in\n"
+         "  feature_extractor) exec /usr/bin/colmap \"$@\" --SiftExtraction.max_image_size 160 ;;\n"
+         "  *) echo 'fake colmap: std::bad_alloc' >&2; exit 3 ;;\n"
+         "esac\n";
   fs::permissions(bin / "colmap", fs::perms::owner_all);
   const Result r = RunWithPath(bin.string() + ":/usr/bin:/bin");
   ExpectFailure(r, (bin / "colmap").string());
-  EXPECT_TRUE(Mentions(r, "COLMAP matching failed (exit code 3)")) << r.output;
+  EXPECT_TRUE(Mentions(r, "COLMAP geometric verification failed (exit code 3)")) << r.output;
   EXPECT_TRUE(Mentions(r, "std::bad_alloc")) << r.output;  // the log's tail is shown
   // and the whole log survives the staging folder.
   const fs::path kept = ws_ / "sfm-colmap-failed.log";
