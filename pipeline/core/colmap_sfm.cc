@@ -665,7 +665,7 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
       const PhotoPairs pairs = KeyframePairs(photos, o.sequential_overlap, o.keyframe_every);
       spdlog::info("[2/3] loop-closing pass: {} pairs against keyframes", pairs.size());
       std::string list;
-      for (const auto& [a, b] : pairs) list += a + " " + b + "\n";
+      for (const auto& [a, b] : pairs) list.append(a).append(" ").append(b).append("\n");
       const fs::path list_path = o.work_dir / "keyframe_pairs.txt";
       WriteTextFileAtomic(list_path, list);
       import_matches(list_path, "pairs", "keyframe matching");

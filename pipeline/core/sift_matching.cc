@@ -132,7 +132,7 @@ RawMatchSummary WriteRawMatches(const std::filesystem::path& database,
     if (counts[p] >= options.min_num_matches) {
       std::string& text = texts[p];
       text.reserve(matches.size() * 12 + first.size() + second.size() + 4);
-      text += first + " " + second + "\n";
+      text.append(first).append(" ").append(second).append("\n");
       for (const auto& [i, j] : matches) text += fmt::format("{} {}\n", i, j);
       text += "\n";
     }
