@@ -83,6 +83,9 @@ TEST(ColmapSfm, OptionsAreChecked) {
   o.principal_point_min_coverage = 1.5;
   EXPECT_THROW(o.Check(), Error);
   o.principal_point_min_coverage = 0.3;
+  o.descriptor_matching = "flann";
+  EXPECT_THROW(o.Check(), Error);
+  o.descriptor_matching = "colmap";
   o.images_dir = "/nonexistent";
   EXPECT_THROW(o.Check(), Error);
 }
