@@ -3,15 +3,19 @@
 // same in COLMAP 3.x and 4.x.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
 
-#include "relume/sift_matching.h"
+#include <Eigen/Core>
 
 struct sqlite3;
 
 namespace relume {
+
+// One row per feature, COLMAP's unsigned-byte descriptors (unit length scaled to 512).
+using SiftDescriptors = Eigen::Matrix<uint8_t, Eigen::Dynamic, 128, Eigen::RowMajor>;
 
 class ColmapDatabase {
  public:

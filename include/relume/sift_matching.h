@@ -12,12 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
+#include "relume/colmap_database.h"
 
 namespace relume {
-
-// One row per feature, COLMAP's unsigned-byte descriptors (unit length scaled to 512).
-using SiftDescriptors = Eigen::Matrix<uint8_t, Eigen::Dynamic, 128, Eigen::RowMajor>;
 
 struct SiftMatchOptions {
   double max_ratio = 0.8;     // nearest / second-nearest angle (COLMAP's SiftMatching.max_ratio)

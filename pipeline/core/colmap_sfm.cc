@@ -639,12 +639,13 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
                            : "");
     const auto start = std::chrono::steady_clock::now();
     const fs::path raw = o.work_dir / "raw_matches.txt";
+    const SiftMatchOptions match_options;
     const RawMatchSummary summary =
-        WriteRawMatches(database, pairs, SiftMatchOptions{}, raw, "descriptor matching");
+        WriteRawMatches(database, pairs, match_options, raw, "descriptor matching");
     spdlog::info(
         "  descriptor matching done in {:.1f} s: {} of {} pairs with {}+ matches ({} in all)",
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-        summary.pairs_written, summary.pairs, SiftMatchOptions{}.min_num_matches, summary.matches);
+        summary.pairs_written, summary.pairs, match_options.min_num_matches, summary.matches);
     import_matches(raw, "raw", "geometric verification");
   } else {
     const std::string matcher = exhaustive ? "exhaustive_matcher" : "sequential_matcher";

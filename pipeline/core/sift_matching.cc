@@ -9,7 +9,6 @@
 #include <map>
 #include <mutex>
 
-#include "relume/colmap_database.h"
 #include "relume/error.h"
 #include "relume/files.h"
 
