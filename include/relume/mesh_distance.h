@@ -45,6 +45,9 @@ DistanceStats Summarise(std::vector<float> distances);
 struct ChamferResult {
   DistanceStats a_to_b, b_to_a;
   double chamfer = 0;  // mean of the two means
+  // Angle (degrees) between the normal at each sample and the other surface's at its closest
+  // point, in the same two directions.
+  DistanceStats normal_deg_a_to_b, normal_deg_b_to_a;
 };
 
 ChamferResult MeasureChamfer(const Mesh& a, const Mesh& b, size_t samples_per_mesh,

@@ -181,16 +181,30 @@ DistanceStats Summarise(std::vector<float> d) {
 }
 
 ChamferResult MeasureChamfer(const Mesh& a, const Mesh& b, size_t samples, uint64_t seed) {
-  auto one_way = [&](const Mesh& from, const Mesh& to) {
-    const std::vector<glm::vec3> points = SampleSurface(from, samples, seed);
+  // Each sample's distance to the other surface, and the angle between the two surfaces'
+  // (interpolated) normals there: a surface close in position can still turn a highlight.
+  auto one_way = [&](const Mesh& from, const Mesh& to, DistanceStats* angles) {
+    std::vector<uint32_t> faces;
+    const std::vector<glm::vec3> points = SampleSurface(from, samples, seed, &faces);
     const TriangleGrid grid(to);
-    std::vector<float> d(points.size());
-    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) { d[i] = grid.Distance(points[i]); });
+    std::vector<float> d(points.size()), angle(points.size());
+    tbb::parallel_for(size_t(0), points.size(), [&](size_t i) {
+      uint32_t face = 0;
+      glm::vec2 uv;
+      d[i] = grid.Closest(points[i], &face, &uv);
+      const glm::uvec3& t = from.faces[faces[i]];
+      const glm::vec2 own = BarycentricOf(points[i], from.positions[t[0]], from.positions[t[1]],
+                                          from.positions[t[2]]);
+      const float cosine =
+          glm::dot(from.NormalAt(faces[i], own.x, own.y), to.NormalAt(face, uv.x, uv.y));
+      angle[i] = glm::degrees(std::acos(std::clamp(cosine, -1.0f, 1.0f)));
+    });
+    *angles = Summarise(std::move(angle));
     return Summarise(std::move(d));
   };
   ChamferResult r;
-  r.a_to_b = one_way(a, b);
-  r.b_to_a = one_way(b, a);
+  r.a_to_b = one_way(a, b, &r.normal_deg_a_to_b);
+  r.b_to_a = one_way(b, a, &r.normal_deg_b_to_a);
   r.chamfer = 0.5 * (r.a_to_b.mean + r.b_to_a.mean);
   return r;
 }

@@ -162,6 +162,9 @@ TEST(MeshDistanceTest, ConcentricSpheresAreTheirRadiusGapApart) {
   EXPECT_NEAR(r.b_to_a.median, 0.002, 0.0002);
   EXPECT_NEAR(r.chamfer, 0.002, 0.0002);
   EXPECT_LT(MeasureChamfer(a, a, 5000).chamfer, 1e-6);
+  // Concentric spheres share their normals along every radius.
+  EXPECT_LT(r.normal_deg_a_to_b.mean, 0.5);
+  EXPECT_LT(r.normal_deg_b_to_a.p95, 1.0);
 }
 
 TEST(MeshPlyTest, RoundTripKeepsFacesAndUvs) {
