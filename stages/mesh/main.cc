@@ -18,6 +18,8 @@
 #include "relume/mesh_cleanup.h"
 #include "relume/mesh_ply.h"
 #include "relume/mesh_poisson.h"
+#include "relume/mesh_silhouette.h"
+#include "relume/mesh_smoothing.h"
 #include "relume/mvs_contours.h"
 #include "relume/mvs_fusion.h"
 #include "relume/mvs_patchmatch.h"
@@ -43,6 +45,11 @@ struct Options {
   double trim_distance_voxels = 5;
   double min_component_ratio = 0.1;
   size_t max_hole_edges = 200;
+  // Measured on the synthetic shoots from their photos (README, Mesh from photos): normals
+  // 3.7 -> 2.9 deg mean (suzanne) and 6.0 -> 4.6 (torus), the Chamfer distance unchanged.
+  relume::TaubinOptions smoothing{20};
+  relume::BilateralNormalOptions bilateral{5, 10, 0.2f};
+  relume::SilhouetteFitOptions silhouette_fit;
   size_t target_faces = 100000;
   relume::UvAtlasOptions atlas;
 };
@@ -150,6 +157,11 @@ void MeshFromPhotos(const Options& o) {
                                    {"trim_distance_voxels", o.trim_distance_voxels},
                                    {"max_hole_edges", o.max_hole_edges},
                                    {"min_component_ratio", o.min_component_ratio},
+                                   {"smooth_iterations", o.smoothing.iterations},
+                                   {"bilateral_iterations", o.bilateral.normal_iterations},
+                                   {"bilateral_vertex_iterations", o.bilateral.vertex_iterations},
+                                   {"bilateral_sigma_r", o.bilateral.sigma_r},
+                                   {"silhouette_fit_iterations", o.silhouette_fit.iterations},
                                    {"faces", o.target_faces},
                                    {"atlas_cone_deg", o.atlas.max_cone_deg}};
   std::vector<relume::fs::path> inputs = {shoot.images_dir, sfm};
@@ -213,9 +225,13 @@ void MeshFromPhotos(const Options& o) {
         "overlap, or the cameras may be wrong",
         fused.points.size());
   }
-  if (o.contour_points && !shoot.masks_dir.empty()) {
-    const relume::ContourResult contours = relume::ContourPoints(
-        relume::LoadSilhouettes(shoot, cameras, views), fused.points, fused.voxel_size, o.contours);
+  // The masks at full resolution (none without masks): for the contour points and the fit.
+  const std::vector<relume::SilhouetteView> silhouettes =
+      shoot.masks_dir.empty() ? std::vector<relume::SilhouetteView>{}
+                              : relume::LoadSilhouettes(shoot, cameras, views);
+  if (o.contour_points && !silhouettes.empty()) {
+    const relume::ContourResult contours =
+        relume::ContourPoints(silhouettes, fused.points, fused.voxel_size, o.contours);
     relume::OrientedPoints& p = fused.points;
     const relume::OrientedPoints& q = contours.points;
     p.positions.insert(p.positions.end(), q.positions.begin(), q.positions.end());
@@ -244,7 +260,8 @@ void MeshFromPhotos(const Options& o) {
   summary["poisson_faces"] = mesh.FaceCount();
   timing["poisson"] = Seconds(t);
 
-  spdlog::info("[5/6] trimming, small pieces, holes, decimation to {} faces", o.target_faces);
+  spdlog::info("[5/6] trimming, small pieces, holes, decimation to {} faces, smoothing",
+               o.target_faces);
   t = std::chrono::steady_clock::now();
   size_t trimmed = 0, dropped = 0, holes_left = 0;
   mesh = relume::TrimFarFromPoints(mesh, fused.points.positions,
@@ -252,6 +269,27 @@ void MeshFromPhotos(const Options& o) {
   mesh = relume::KeepLargestComponents(mesh, o.min_component_ratio, &dropped);
   const size_t filled = relume::FillSmallHoles(&mesh, o.max_hole_edges, &holes_left);
   if (mesh.FaceCount() > o.target_faces) mesh = relume::DecimateMesh(mesh, o.target_faces);
+  // After decimation: stereo's bumps are then a few edges wide, which the filters remove in a
+  // few steps (on Poisson's far finer mesh they sit at Taubin's pass band).
+  if (!silhouettes.empty()) {
+    const relume::SilhouetteAgreement before = relume::MeasureSilhouettes(mesh, silhouettes);
+    const relume::SilhouetteFitReport fit =
+        relume::FitToSilhouettes(&mesh, silhouettes, o.silhouette_fit);
+    relume::FilterNormalsBilateral(&mesh, o.bilateral);
+    relume::SmoothTaubin(&mesh, o.smoothing);
+    const relume::SilhouetteAgreement after = relume::MeasureSilhouettes(mesh, silhouettes);
+    spdlog::info(
+        "silhouettes: the mesh misses {:.2f}% of the masks' pixels and covers {:.2f}% more "
+        "outside them ({:.2f}% / {:.2f}% before the fit and smoothing; {} contour vertices, "
+        "{:.2f} px off the edge on average)",
+        100 * after.missed, 100 * after.extra, 100 * before.missed, 100 * before.extra,
+        fit.contour_vertices, fit.mean_offset_px);
+    summary["silhouette_missed"] = after.missed;
+    summary["silhouette_extra"] = after.extra;
+  } else {
+    relume::FilterNormalsBilateral(&mesh, o.bilateral);
+    relume::SmoothTaubin(&mesh, o.smoothing);
+  }
   summary["trimmed_faces"] = trimmed;
   summary["other_component_faces"] = dropped;
   summary["holes_filled"] = filled;
@@ -349,6 +387,25 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--min-component-ratio", o.min_component_ratio,
                        "Keep pieces with at least this share of the largest piece's area")
+            ->capture_default_str();
+        app.add_option("--smooth-iterations", o.smoothing.iterations,
+                       "Taubin λ|μ smoothing steps after decimation (0: none)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--silhouette-fit", o.silhouette_fit.iterations,
+                       "Iterations moving contour vertices onto the masks' edges (0: none)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--bilateral-iterations", o.bilateral.normal_iterations,
+                       "Bilateral face-normal filtering steps after decimation (0: none)")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--bilateral-vertex-iterations", o.bilateral.vertex_iterations,
+                       "Vertex updates that follow the filtered normals")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--bilateral-sigma-r", o.bilateral.sigma_r,
+                       "Bilateral filter's normal-difference width (|n_i - n_j|)")
             ->capture_default_str();
       },
       [&] {

@@ -1,14 +1,19 @@
 // The mesh stage's geometry tools on synthetic meshes: UV atlas validity, decimation,
-// hole filling, component selection, trimming, surface distance and the PLY round trip.
+// hole filling, component selection, trimming, smoothing, surface distance and the PLY round
+// trip.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <random>
 
+#include "relume/error.h"
 #include "relume/mesh.h"
 #include "relume/mesh_cleanup.h"
 #include "relume/mesh_distance.h"
 #include "relume/mesh_ply.h"
+#include "relume/mesh_silhouette.h"
+#include "relume/mesh_smoothing.h"
 #include "relume/uv_atlas.h"
 #include "test_paths.h"
 
@@ -153,6 +158,166 @@ TEST(MeshCleanupTest, LargestComponentAndTrimming) {
   const Mesh trimmed = TrimFarFromPoints(big, points, 0.005, &removed);
   EXPECT_NEAR(double(trimmed.FaceCount()) / big.FaceCount(), 0.5, 0.1);
   for (const glm::vec3& p : trimmed.positions) EXPECT_GT(p.z, -0.02f);
+}
+
+// `m` with every vertex moved along its radius from `c` by Gaussian noise of `sigma`.
+Mesh RadialNoise(Mesh m, float sigma, uint32_t seed, glm::vec3 c = glm::vec3(0)) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.0f, sigma);
+  for (glm::vec3& p : m.positions) p += glm::normalize(p - c) * noise(rng);
+  m.ComputeNormals();
+  return m;
+}
+
+double MeanRadius(const Mesh& m) {
+  double sum = 0;
+  for (const glm::vec3& p : m.positions) sum += glm::length(p);
+  return sum / double(m.positions.size());
+}
+
+TEST(MeshSmoothingTest, TaubinRemovesBumpsWithoutShrinking) {
+  const float r = 0.1f;
+  const Mesh sphere = Sphere(r, glm::vec3(0), 80, 160);
+  const Mesh noisy = RadialNoise(sphere, 0.0004f, 7);  // 0.4 mm on a 10 cm sphere
+  Mesh smooth = noisy;
+  TaubinOptions options;
+  options.iterations = 40;
+  SmoothTaubin(&smooth, options);
+  const ChamferResult before = MeasureChamfer(noisy, sphere, 20000);
+  const ChamferResult after = MeasureChamfer(smooth, sphere, 20000);
+  EXPECT_GT(before.normal_deg_a_to_b.mean, 3.0);
+  EXPECT_LT(after.normal_deg_a_to_b.mean, 0.4 * before.normal_deg_a_to_b.mean);
+  EXPECT_LT(after.a_to_b.mean, 0.6 * before.a_to_b.mean);
+  // λ|μ does not shrink: the mean radius stays within 0.1 %; λ steps alone would shrink it.
+  EXPECT_NEAR(MeanRadius(smooth), r, 1e-4);
+  EXPECT_EQ(smooth.FaceCount(), noisy.FaceCount());
+  options.iterations = 0;
+  Mesh unchanged = noisy;
+  SmoothTaubin(&unchanged, options);
+  EXPECT_EQ(unchanged.positions, noisy.positions);
+}
+
+TEST(MeshSmoothingTest, BoundaryStaysAndBadOptionsAreRefused) {
+  Mesh open = RadialNoise(Sphere(0.1f), 0.0005f, 3);
+  open.faces.erase(open.faces.begin(), open.faces.begin() + 80);  // the north cap: a hole
+  Mesh smooth = open;
+  TaubinOptions options;
+  options.iterations = 5;
+  SmoothTaubin(&smooth, options);
+  size_t moved = 0;
+  for (size_t v = 1; v <= 80; ++v) {  // the first ring: now the hole's boundary
+    EXPECT_EQ(smooth.positions[v], open.positions[v]);
+  }
+  for (size_t v = 81; v < open.positions.size() - 1; ++v) {
+    moved += smooth.positions[v] != open.positions[v];
+  }
+  EXPECT_GT(moved, open.positions.size() / 2);
+  options.mu = -0.4f;  // |μ| < λ shrinks: refused
+  EXPECT_THROW(SmoothTaubin(&smooth, options), Error);
+  options = TaubinOptions{};
+  options.iterations = -1;
+  EXPECT_THROW(SmoothTaubin(&smooth, options), Error);
+}
+
+// A grid folded along x = 0 into two planes at a right angle (z = |x|), `n` cells a side.
+Mesh Fold(int n, float size) {
+  Mesh m;
+  for (int j = 0; j <= n; ++j) {
+    for (int i = 0; i <= n; ++i) {
+      const float x = size * (float(i) / float(n) - 0.5f), y = size * float(j) / float(n);
+      m.positions.emplace_back(x, y, std::abs(x));
+    }
+  }
+  auto at = [&](int i, int j) { return uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      m.faces.push_back({at(i, j), at(i + 1, j + 1), at(i + 1, j)});
+      m.faces.push_back({at(i, j), at(i, j + 1), at(i + 1, j + 1)});
+    }
+  }
+  m.ComputeNormals();
+  return m;
+}
+
+TEST(MeshSmoothingTest, BilateralFilterSmoothsBumpsAndKeepsCreases) {
+  const Mesh sphere = Sphere(0.1f, glm::vec3(0), 40, 80);
+  const Mesh noisy = RadialNoise(sphere, 0.0004f, 11);
+  Mesh filtered = noisy;
+  BilateralNormalOptions options;
+  options.normal_iterations = 5;
+  options.sigma_r = 0.2f;
+  FilterNormalsBilateral(&filtered, options);
+  const double before = MeasureChamfer(noisy, sphere, 20000).normal_deg_a_to_b.mean;
+  const double after = MeasureChamfer(filtered, sphere, 20000).normal_deg_a_to_b.mean;
+  EXPECT_LT(after, 0.6 * before) << before << " -> " << after;
+  // A right-angled crease: its two sides' normals differ by 1.41 ≫ σ_r, so the filter keeps
+  // them apart and the crease stays where it is; Taubin's smoothing rounds it off.
+  const Mesh fold = Fold(20, 0.1f);
+  Mesh bilateral = fold, taubin = fold;
+  FilterNormalsBilateral(&bilateral, options);
+  TaubinOptions smoothing;
+  smoothing.iterations = 10;
+  SmoothTaubin(&taubin, smoothing);
+  const uint32_t crease = 10 * 21 + 10;  // (i, j) = (10, 10): on x = 0, inside the grid
+  ASSERT_NEAR(fold.positions[crease].x, 0.0f, 1e-7f);
+  EXPECT_LT(glm::length(bilateral.positions[crease] - fold.positions[crease]), 1e-6f);
+  EXPECT_GT(glm::length(taubin.positions[crease] - fold.positions[crease]), 5e-4f);
+  options.sigma_r = 0;
+  EXPECT_THROW(FilterNormalsBilateral(&filtered, options), Error);
+}
+
+// Views of a sphere of radius r at the origin from 24 cameras 0.6 m away (three rings), with
+// the masks it casts: a pixel is inside when the ray through its centre meets the sphere.
+std::vector<SilhouetteView> SphereSilhouettes(double r) {
+  std::vector<SilhouetteView> views;
+  for (int ring = -1; ring <= 1; ++ring) {
+    for (int k = 0; k < 8; ++k) {
+      const double elevation = ring * M_PI / 6, azimuth = 2 * M_PI * (k + 0.5 * ring) / 8;
+      const glm::dvec3 centre =
+          0.6 * glm::dvec3(std::cos(elevation) * std::cos(azimuth),
+                           std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      const glm::dvec3 z = glm::normalize(-centre);
+      const glm::dvec3 x = glm::normalize(glm::cross(z, glm::dvec3(0, 0, 1)));
+      const glm::dvec3 y = glm::cross(z, x);
+      SilhouetteView v;
+      v.camera.intrinsics = {320, 240, 400, 400, 160, 120};
+      v.camera.R = glm::transpose(glm::dmat3(x, y, z));  // rows: the camera's axes
+      v.camera.t = -(v.camera.R * centre);
+      v.inside.resize(320 * 240);
+      for (int py = 0; py < 240; ++py) {
+        for (int px = 0; px < 320; ++px) {
+          const glm::dvec3 d = v.camera.PixelRay({px + 0.5, py + 0.5});
+          const double along = -glm::dot(centre, d);  // closest approach to the origin
+          v.inside[py * 320 + px] = glm::length(centre + along * d) < r;
+        }
+      }
+      views.push_back(std::move(v));
+    }
+  }
+  return views;
+}
+
+TEST(MeshSilhouetteTest, AShrunkSphereGrowsBackToItsMasks) {
+  const double r = 0.1;
+  const std::vector<SilhouetteView> views = SphereSilhouettes(r);
+  const SilhouetteAgreement exact =
+      MeasureSilhouettes(Sphere(float(r), glm::vec3(0), 80, 160), views, 1);
+  EXPECT_LT(exact.missed, 0.005);
+  EXPECT_LT(exact.extra, 0.005);
+  Mesh small = Sphere(float(0.98 * r), glm::vec3(0), 80, 160);  // 2 mm inside: ~1.3 px
+  const SilhouetteAgreement before = MeasureSilhouettes(small, views, 1);
+  EXPECT_GT(before.missed, 0.02);
+  SilhouetteFitOptions options;
+  options.iterations = 5;
+  const SilhouetteFitReport report = FitToSilhouettes(&small, views, options);
+  EXPECT_GT(report.contour_vertices, small.positions.size() / 10);
+  EXPECT_GT(report.mean_offset_px, 0.8);
+  const SilhouetteAgreement after = MeasureSilhouettes(small, views, 1);
+  EXPECT_LT(after.missed, 0.25 * before.missed);
+  EXPECT_LT(after.extra, 0.01);
+  EXPECT_NEAR(MeanRadius(small), r, 0.005 * r);
+  options.grazing_deg = 60;
+  EXPECT_THROW(FitToSilhouettes(&small, views, options), Error);
 }
 
 TEST(MeshDistanceTest, ConcentricSpheresAreTheirRadiusGapApart) {

@@ -58,6 +58,9 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   EXPECT_NE(r.output.find("silhouette rays"), std::string::npos) << r.output;
   EXPECT_GT(record["summary"]["contour_points"].get<int>(), 0);
   EXPECT_EQ(record["summary"]["views"].get<int>(), 24);
+  // The fitted mesh fills its masks but for a sliver (at 224 px stereo and Poisson depth 8).
+  EXPECT_LT(record["summary"]["silhouette_missed"].get<double>(), 0.05);
+  EXPECT_LT(record["summary"]["silhouette_extra"].get<double>(), 0.05);
 
   // A second run is up to date; the separate stage reads the mesh.
   r = testing::Exec("relume_mesh",
@@ -80,6 +83,8 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   EXPECT_NEAR(geometry["mesh_to_truth"]["mean_mm"].get<double>(), d.a_to_b.mean * 1e3,
               0.3 * d.a_to_b.mean * 1e3);
   EXPECT_NEAR(geometry["chamfer_mm"].get<double>(), d.chamfer * 1e3, 0.3 * d.chamfer * 1e3);
+  EXPECT_NEAR(geometry["normal_error_deg"]["mesh_to_truth"]["mean"].get<double>(),
+              d.normal_deg_a_to_b.mean, 0.3 * d.normal_deg_a_to_b.mean);
 }
 
 TEST(MeshFromPhotosTest, WithoutTheSfmStageItFailsNamingTheMissingFile) {

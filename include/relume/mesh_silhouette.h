@@ -1,0 +1,42 @@
+// Fitting a reconstructed surface to the masks' silhouettes. Stereo is weakest where the
+// surface turns away from the camera, and Poisson closes the surface a little inside there:
+// the reconstructed mesh of suzanne_dielectric covers 0.65 % less of its masks than the
+// object does, with the truth's cameras. Where a vertex lies on a view's contour generator
+// (its normal perpendicular to the ray), its projection belongs on the mask's edge; the
+// signed distance to that edge, in pixels, times depth / focal length is how far it must move
+// along its normal.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "relume/mesh.h"
+#include "relume/mvs_contours.h"
+
+namespace relume {
+
+struct SilhouetteFitOptions {
+  int iterations = 0;          // 0 leaves the mesh as it is
+  double grazing_deg = 4;      // on a contour: normal within this of perpendicular to the ray
+  double max_offset_px = 2.5;  // farther off the edge: another contour (an ear before a head)
+  int spread_steps = 2;        // one-ring averaging steps that carry a move to the neighbours
+  double step = 0.8;           // share of the measured offset moved per iteration
+  void Check() const;
+};
+
+// How well a mesh's projections fill the masks (every `view_step`-th view, every pixel).
+struct SilhouetteAgreement {
+  double missed = 0;  // share of mask pixels the mesh does not cover
+  double extra = 0;   // mesh pixels outside the masks, as a share of the mask pixels
+};
+SilhouetteAgreement MeasureSilhouettes(const Mesh& mesh, const std::vector<SilhouetteView>& views,
+                                       size_t view_step = 4);
+
+struct SilhouetteFitReport {
+  size_t contour_vertices = 0;  // on some view's contour, in the last iteration
+  double mean_offset_px = 0;    // their mean |offset| before the first iteration
+};
+SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteView>& views,
+                                     const SilhouetteFitOptions& options);
+
+}  // namespace relume

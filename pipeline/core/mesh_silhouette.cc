@@ -1,0 +1,189 @@
+#include "relume/mesh_silhouette.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include <tbb/parallel_for.h>
+#include <opencv2/imgproc.hpp>
+
+#include "relume/error.h"
+#include "relume/mesh_smoothing.h"
+#include "relume/raycast.h"
+
+namespace relume {
+namespace {
+
+// Signed distance (pixels) from each pixel centre to the mask's edge, which lies half a pixel
+// beyond the last pixel inside: positive outside, negative inside.
+cv::Mat SignedEdgeDistance(const SilhouetteView& v) {
+  const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
+  const cv::Mat in(h, w, CV_8U, const_cast<uint8_t*>(v.inside.data()));
+  cv::Mat outside = in == 0, inside = in != 0, to_inside, to_outside;
+  cv::distanceTransform(outside, to_inside, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // 0 inside
+  cv::distanceTransform(inside, to_outside, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // 0 outside
+  cv::Mat signed_distance(h, w, CV_32F);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const bool is_in = in.at<uint8_t>(y, x) != 0;
+      signed_distance.at<float>(y, x) =
+          is_in ? -(to_outside.at<float>(y, x) - 0.5f) : to_inside.at<float>(y, x) - 0.5f;
+    }
+  }
+  return signed_distance;
+}
+
+float Bilinear(const cv::Mat& m, double x, double y) {
+  x -= 0.5;  // pixel centres at +0.5
+  y -= 0.5;
+  const int x0 = std::clamp(int(std::floor(x)), 0, m.cols - 2),
+            y0 = std::clamp(int(std::floor(y)), 0, m.rows - 2);
+  const float fx = float(std::clamp(x - x0, 0.0, 1.0)), fy = float(std::clamp(y - y0, 0.0, 1.0));
+  return (1 - fy) * ((1 - fx) * m.at<float>(y0, x0) + fx * m.at<float>(y0, x0 + 1)) +
+         fy * ((1 - fx) * m.at<float>(y0 + 1, x0) + fx * m.at<float>(y0 + 1, x0 + 1));
+}
+
+}  // namespace
+
+void SilhouetteFitOptions::Check() const {
+  if (iterations < 0) Fail("silhouette fit iterations {}: must be ≥ 0", iterations);
+  if (!(grazing_deg > 0 && grazing_deg < 45)) {
+    Fail("silhouette fit grazing angle {}°: must lie in (0, 45)", grazing_deg);
+  }
+  if (!(max_offset_px > 0)) Fail("silhouette fit max offset {} px: must be > 0", max_offset_px);
+  if (spread_steps < 0) Fail("silhouette fit spread steps {}: must be ≥ 0", spread_steps);
+  if (!(step > 0 && step <= 1)) Fail("silhouette fit step {}: must lie in (0, 1]", step);
+}
+
+SilhouetteAgreement MeasureSilhouettes(const Mesh& mesh, const std::vector<SilhouetteView>& views,
+                                       size_t view_step) {
+  SilhouetteAgreement a;
+  if (views.empty() || mesh.faces.empty()) return a;
+  const RayScene scene(mesh);
+  std::atomic<size_t> inside{0}, missed{0}, extra{0};
+  for (size_t i = 0; i < views.size(); i += std::max<size_t>(view_step, 1)) {
+    const SilhouetteView& v = views[i];
+    const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
+    const glm::vec3 origin(v.camera.Center());
+    tbb::parallel_for(0, h, [&](int y) {
+      size_t in = 0, miss = 0, out = 0;
+      for (int x = 0; x < w; ++x) {
+        const bool mask = v.inside[size_t(y) * w + x] != 0;
+        const bool hit =
+            scene.Intersect(origin, glm::vec3(v.camera.PixelRay({x + 0.5, y + 0.5}))).hit;
+        in += mask;
+        miss += mask && !hit;
+        out += !mask && hit;
+      }
+      inside += in;
+      missed += miss;
+      extra += out;
+    });
+  }
+  if (inside > 0) {
+    a.missed = double(missed) / double(inside);
+    a.extra = double(extra) / double(inside);
+  }
+  return a;
+}
+
+SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteView>& views,
+                                     const SilhouetteFitOptions& options) {
+  options.Check();
+  SilhouetteFitReport report;
+  if (options.iterations == 0 || views.empty() || mesh->faces.empty()) return report;
+  std::vector<cv::Mat> distance(views.size());
+  tbb::parallel_for(size_t(0), views.size(),
+                    [&](size_t i) { distance[i] = SignedEdgeDistance(views[i]); });
+  const VertexRings rings = BuildVertexRings(*mesh);
+  const size_t n = mesh->positions.size();
+  const double sin_grazing = std::sin(options.grazing_deg * M_PI / 180);
+  std::vector<double> num(n), den(n), next_num(n), next_den(n);
+  for (int it = 0; it < options.iterations; ++it) {
+    mesh->ComputeNormals();
+    // Vertex normals: the mean of the corner normals around each vertex.
+    std::vector<glm::vec3> normal(n, glm::vec3(0.0f));
+    for (size_t f = 0; f < mesh->faces.size(); ++f) {
+      for (int k = 0; k < 3; ++k) normal[mesh->faces[f][k]] += mesh->corner_normals[3 * f + k];
+    }
+    for (glm::vec3& nv : normal) nv = glm::length(nv) > 0 ? glm::normalize(nv) : nv;
+    const RayScene scene(*mesh);
+    float edge = 0;
+    for (size_t v = 0; v < n; v += 97) {  // the longest of a sample of edges
+      if (rings.start[v + 1] == rings.start[v]) continue;
+      edge = std::max(
+          edge, glm::length(mesh->positions[rings.ring[rings.start[v]]] - mesh->positions[v]));
+    }
+    std::atomic<size_t> contour{0};
+    std::vector<double> offset_px(n, -1);
+    tbb::parallel_for(size_t(0), n, [&](size_t v) {
+      num[v] = den[v] = 0;
+      if (rings.boundary[v]) return;
+      const glm::dvec3 p(mesh->positions[v]), nv(normal[v]);
+      double sum_abs = 0, count = 0;
+      for (size_t i = 0; i < views.size(); ++i) {
+        const Camera& cam = views[i].camera;
+        const glm::dvec3 centre = cam.Center();
+        const glm::dvec3 ray = glm::normalize(p - centre);
+        const double grazing = std::abs(glm::dot(ray, nv));
+        if (grazing > sin_grazing) continue;
+        glm::dvec2 pixel;
+        double depth = 0;
+        if (!cam.Project(p, &pixel, &depth)) continue;
+        const double s = Bilinear(distance[i], pixel.x, pixel.y);
+        if (std::abs(s) > options.max_offset_px) continue;
+        const double range = glm::length(p - centre);
+        if (scene.Occluded(glm::vec3(centre), glm::vec3(ray), 0.0f, float(range) - 2 * edge)) {
+          continue;
+        }
+        // Moving along the normal (perpendicular to the ray here) by t moves the projection
+        // by t·f/depth pixels towards the outside of the silhouette.
+        const double weight = 1 - grazing / sin_grazing;
+        num[v] += weight * (-s * depth / cam.intrinsics.fx);
+        den[v] += weight;
+        sum_abs += std::abs(s);
+        ++count;
+      }
+      if (count > 0) {
+        ++contour;
+        offset_px[v] = sum_abs / count;
+      }
+    });
+    if (it == 0) {
+      double sum = 0;
+      size_t count = 0;
+      for (double o : offset_px) {
+        if (o >= 0) {
+          sum += o;
+          ++count;
+        }
+      }
+      report.mean_offset_px = count > 0 ? sum / double(count) : 0;
+    }
+    report.contour_vertices = contour;
+    // Carry each measured move to the neighbours, so that the band around a contour moves
+    // together instead of folding at its edge.
+    for (int s = 0; s < options.spread_steps; ++s) {
+      tbb::parallel_for(size_t(0), n, [&](size_t v) {
+        double a = num[v], b = den[v];
+        for (uint32_t k = rings.start[v]; k < rings.start[v + 1]; ++k) {
+          a += 0.5 * num[rings.ring[k]];
+          b += 0.5 * den[rings.ring[k]];
+        }
+        next_num[v] = a;
+        next_den[v] = b;
+      });
+      num.swap(next_num);
+      den.swap(next_den);
+    }
+    tbb::parallel_for(size_t(0), n, [&](size_t v) {
+      if (den[v] > 0) {
+        mesh->positions[v] += float(options.step * num[v] / den[v]) * normal[v];
+      }
+    });
+  }
+  mesh->ComputeNormals();
+  return report;
+}
+
+}  // namespace relume
