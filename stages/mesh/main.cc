@@ -49,7 +49,8 @@ struct Options {
   // 3.7 -> 2.9 deg mean (suzanne) and 6.0 -> 4.6 (torus), the Chamfer distance unchanged.
   relume::TaubinOptions smoothing{20};
   relume::BilateralNormalOptions bilateral{5, 10, 0.2f};
-  relume::SilhouetteFitOptions silhouette_fit;
+  // suzanne from its photos: flash 30.5 -> 32.4 dB, softbox 27.3 -> 30.4 (README).
+  relume::SilhouetteFitOptions silhouette_fit{5};
   size_t target_faces = 100000;
   relume::UvAtlasOptions atlas;
 };
