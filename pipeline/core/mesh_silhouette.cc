@@ -98,15 +98,17 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
   const VertexRings rings = BuildVertexRings(*mesh);
   const size_t n = mesh->positions.size();
   const double sin_grazing = std::sin(options.grazing_deg * M_PI / 180);
+  std::vector<glm::dvec3> centres(views.size());
+  for (size_t i = 0; i < views.size(); ++i) centres[i] = views[i].camera.Center();
   std::vector<double> num(n), den(n), next_num(n), next_den(n);
+  std::vector<glm::vec3> normal(n, glm::vec3(0.0f));
   for (int it = 0; it < options.iterations; ++it) {
+    // The mesh shares its vertices (no UV seams yet): every corner of a vertex holds the
+    // same angle-weighted vertex normal.
     mesh->ComputeNormals();
-    // Vertex normals: the mean of the corner normals around each vertex.
-    std::vector<glm::vec3> normal(n, glm::vec3(0.0f));
     for (size_t f = 0; f < mesh->faces.size(); ++f) {
-      for (int k = 0; k < 3; ++k) normal[mesh->faces[f][k]] += mesh->corner_normals[3 * f + k];
+      for (int k = 0; k < 3; ++k) normal[mesh->faces[f][k]] = mesh->corner_normals[3 * f + k];
     }
-    for (glm::vec3& nv : normal) nv = glm::length(nv) > 0 ? glm::normalize(nv) : nv;
     const RayScene scene(*mesh);
     float edge = 0;
     for (size_t v = 0; v < n; v += 97) {  // the longest of a sample of edges
@@ -115,7 +117,7 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
           edge, glm::length(mesh->positions[rings.ring[rings.start[v]]] - mesh->positions[v]));
     }
     std::atomic<size_t> contour{0};
-    std::vector<double> offset_px(n, -1);
+    std::atomic<double> offset_sum{0};
     tbb::parallel_for(size_t(0), n, [&](size_t v) {
       num[v] = den[v] = 0;
       if (rings.boundary[v]) return;
@@ -123,8 +125,9 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
       double sum_abs = 0, count = 0;
       for (size_t i = 0; i < views.size(); ++i) {
         const Camera& cam = views[i].camera;
-        const glm::dvec3 centre = cam.Center();
-        const glm::dvec3 ray = glm::normalize(p - centre);
+        const glm::dvec3& centre = centres[i];
+        const double range = glm::length(p - centre);
+        const glm::dvec3 ray = (p - centre) / range;
         const double grazing = std::abs(glm::dot(ray, nv));
         if (grazing > sin_grazing) continue;
         glm::dvec2 pixel;
@@ -132,7 +135,6 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
         if (!cam.Project(p, &pixel, &depth)) continue;
         const double s = Bilinear(distance[i], pixel.x, pixel.y);
         if (std::abs(s) > options.max_offset_px) continue;
-        const double range = glm::length(p - centre);
         if (scene.Occluded(glm::vec3(centre), glm::vec3(ray), 0.0f, float(range) - 2 * edge)) {
           continue;
         }
@@ -146,20 +148,12 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
       }
       if (count > 0) {
         ++contour;
-        offset_px[v] = sum_abs / count;
-      }
-    });
-    if (it == 0) {
-      double sum = 0;
-      size_t count = 0;
-      for (double o : offset_px) {
-        if (o >= 0) {
-          sum += o;
-          ++count;
+        double seen = offset_sum.load();
+        while (!offset_sum.compare_exchange_weak(seen, seen + sum_abs / count)) {
         }
       }
-      report.mean_offset_px = count > 0 ? sum / double(count) : 0;
-    }
+    });
+    if (it == 0 && contour > 0) report.mean_offset_px = offset_sum / double(contour);
     report.contour_vertices = contour;
     // Carry each measured move to the neighbours, so that the band around a contour moves
     // together instead of folding at its edge.

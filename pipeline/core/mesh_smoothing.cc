@@ -140,6 +140,7 @@ void FilterNormalsBilateral(Mesh* mesh, const BilateralNormalOptions& options) {
       spacing += glm::length(centroid[f] - centroid[fring[i]]);
     }
   }
+  if (fring.size() == nf) return;  // no face has a neighbour: nothing to filter against
   const float sigma_s = float(spacing / double(fring.size() - nf));
   const float inv_s = 1.0f / (2 * sigma_s * sigma_s);
   const float inv_r = 1.0f / (2 * options.sigma_r * options.sigma_r);
