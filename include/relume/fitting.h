@@ -133,16 +133,6 @@ struct FitSummary {
   double seconds = 0;
 };
 
-// The size of a texel on the object: the median 3D distance between the surface points of
-// texels side by side in the atlas.
-float TexelSpacing(const TexelAtlas& atlas);
-// The second pass's prior for texel t from the first pass's `fits`: the median F0 and alpha
-// of its fitted neighbours, and the normal of a plane fitted to their normals, over
-// neighbours on the same stretch of surface only (`spacing`: TexelSpacing). `base` where
-// there are too few.
-TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
-                              float spacing, const FitOptions& options, const TexelPrior& base);
-
 // Fits every texel in parallel and returns the maps at atlas resolution.
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
                           const std::vector<PhotoGeometry>& photos, double flash_intensity,

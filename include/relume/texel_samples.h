@@ -15,11 +15,11 @@ namespace relume {
 
 struct TexelAtlas {
   int resolution = 0;
-  std::vector<int32_t> index_of_texel;  // resolution^2, -1 where no surface
-  std::vector<uint32_t> texel_of_index; // y * resolution + x (row 0 = top = v 1)
+  std::vector<int32_t> index_of_texel;   // resolution^2, -1 where no surface
+  std::vector<uint32_t> texel_of_index;  // y * resolution + x (row 0 = top = v 1)
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;
-  std::vector<uint8_t> inside;          // 1: centre inside a triangle, 0: gutter texel
+  std::vector<uint8_t> inside;  // 1: centre inside a triangle, 0: gutter texel
 
   size_t Count() const { return positions.size(); }
   int Lookup(int x, int y) const;  // -1 outside or uncovered
@@ -29,6 +29,10 @@ struct TexelAtlas {
 // outside it (the gutter) get the nearest point of the chart, so bilinear lookups never blend
 // in empty texels.
 TexelAtlas RasterizeAtlas(const Mesh& mesh, int resolution);
+
+// The size of a texel on the object: the median 3D distance between the surface points of
+// texels side by side in the atlas.
+float TexelSpacing(const TexelAtlas& atlas);
 
 // Texel coordinates (continuous, centres at +0.5) of a UV; v = 1 is row 0.
 inline glm::vec2 UvToTexel(const glm::vec2& uv, int resolution) {

@@ -10,24 +10,6 @@
 #include "relume/statistics.h"
 
 namespace relume {
-namespace {
-
-// The median distance between atlas-adjacent texels: the surface's texel spacing.
-float TexelSpacing(const TexelAtlas& atlas) {
-  std::vector<double> gaps;
-  const int res = atlas.resolution;
-  const size_t stride = std::max<size_t>(1, atlas.Count() / 20000);
-  for (size_t t = 0; t < atlas.Count(); t += stride) {
-    const uint32_t texel = atlas.texel_of_index[t];
-    const int x = int(texel % res), y = int(texel / res);
-    const int right = x + 1 < res ? atlas.Lookup(x + 1, y) : -1;
-    if (right >= 0)
-      gaps.push_back(glm::length(atlas.positions[size_t(right)] - atlas.positions[t]));
-  }
-  return gaps.empty() ? 0.0f : float(Median(gaps));
-}
-
-}  // namespace
 
 size_t FillFromNearestTexels(const TexelAtlas& atlas, const std::vector<uint8_t>& has_data,
                              int neighbours, MaterialMaps* maps) {

@@ -1,5 +1,6 @@
 #include "relume/texel_samples.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -8,6 +9,7 @@
 #include "relume/error.h"
 #include "relume/files.h"
 #include "relume/image.h"
+#include "relume/statistics.h"
 
 namespace relume {
 namespace {
@@ -34,7 +36,8 @@ class ByteReader {
     offset_ += need;
   }
   void ExpectEnd() const {
-    if (offset_ != bytes_.size()) Fail("{}: {} unexpected trailing bytes", file_, bytes_.size() - offset_);
+    if (offset_ != bytes_.size())
+      Fail("{}: {} unexpected trailing bytes", file_, bytes_.size() - offset_);
   }
   const std::string& file() const { return file_; }
   size_t Remaining() const { return bytes_.size() - offset_; }
@@ -204,6 +207,19 @@ SampleStack ReadSampleStack(const std::filesystem::path& path, size_t expected_t
     }
   }
   return stack;
+}
+
+// The size of a texel on the object: the median 3D distance between the surface points of
+// texels side by side in the atlas (charts are packed at one scale; a sample of them suffices).
+float TexelSpacing(const TexelAtlas& atlas) {
+  const int res = atlas.resolution;
+  std::vector<double> spacing;
+  for (size_t t = 0; t < atlas.Count(); t += 7) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int k = atlas.Lookup(int(texel % res) + 1, int(texel / res));
+    if (k >= 0) spacing.push_back(glm::distance(atlas.positions[t], atlas.positions[size_t(k)]));
+  }
+  return spacing.empty() ? 0.0f : float(Median(std::move(spacing)));
 }
 
 }  // namespace relume

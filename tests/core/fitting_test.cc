@@ -1,6 +1,6 @@
 // Per-texel fitting on synthetic observations generated with the exact model the fit assumes:
 //   I = E (n.l)/r^2 [rho/pi + F0 D G / (4 (n.l)(n.v))], D = GGX, G = Smith G1(l) G1(v).
-#include "relume/fitting.h"
+#include "relume/fitting_priors.h"
 
 #include <gtest/gtest.h>
 
