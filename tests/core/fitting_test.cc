@@ -478,5 +478,62 @@ TEST(NeighbourhoodPrior, StaysOnItsChartAndFollowsItsCurvature) {
             0.0f);
 }
 
+// A strip of 40 x 8 texels: a polished copper seen near its peak at x < 20, seen only off it
+// (confidence 0.2, fitted as black paint) beyond, with a bright dielectric's texels among
+// the well-seen ones. The unconfident dark texels take the copper's lobe as a metal prior;
+// a bright unconfident texel finds no material like its own; a confident one keeps its own.
+TEST(RegionPrior, ADarkTexelTakesTheLobeOfTheMetalSeenBetterBesideIt) {
+  constexpr int kRes = 64, kColumns = 40, kRows = 8;
+  TexelAtlas atlas;
+  atlas.resolution = kRes;
+  atlas.index_of_texel.assign(size_t(kRes) * kRes, -1);
+  std::vector<TexelFit> fits;
+  const glm::vec3 copper(0.95f, 0.64f, 0.54f);
+  for (int y = 0; y < kRows; ++y) {
+    for (int x = 0; x < kColumns; ++x) {
+      atlas.index_of_texel[size_t(y) * kRes + x] = int32_t(atlas.Count());
+      atlas.texel_of_index.push_back(uint32_t(y * kRes + x));
+      atlas.positions.push_back(glm::vec3(float(x), float(y), 0.0f) * 0.001f);
+      atlas.normals.push_back({0, 0, 1});
+      atlas.inside.push_back(1);
+      TexelFit fit;
+      fit.samples = 20;
+      if (x < 20 && (x + y) % 5 != 0) {  // the copper, seen near its peak
+        fit.material = {glm::vec3(0.0f), copper, 0.05f};
+        fit.confidence = 0.9f;
+      } else if (x < 20) {  // a bright dielectric among it, also well seen
+        fit.material = {glm::vec3(0.6f), glm::vec3(0.04f), 0.3f};
+        fit.confidence = 0.9f;
+      } else {  // the copper seen off its peak: black paint to its own samples
+        fit.material = {glm::vec3(0.01f), glm::vec3(0.04f), 0.25f};
+        fit.confidence = 0.2f;
+      }
+      fits.push_back(fit);
+    }
+  }
+  FitOptions options;
+  const size_t dark = size_t(atlas.Lookup(30, 4));
+  const TexelPrior local = DielectricPrior(fits[dark].material.diffuse_albedo, options);
+  TexelPrior region;
+  ASSERT_TRUE(RegionPrior(atlas, fits, dark, options, local, &region));
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(region.f0[c], copper[c], 1e-6f) << "channel " << c;
+  EXPECT_NEAR(region.log_alpha, std::log(0.05f), 1e-5f);
+  EXPECT_EQ(region.diffuse, glm::vec3(0.0f));  // as a metal: no diffuse term, held there
+  EXPECT_FLOAT_EQ(region.diffuse_sigma, options.metal_diffuse_sigma);
+  EXPECT_FLOAT_EQ(region.f0_sigma, options.metal_f0_sigma);
+  EXPECT_TRUE(PriorsDiffer(region, local, options));
+
+  // An unconfident bright texel: no well-seen texel of its albedo (the dielectric's 0.6 is
+  // more than the tolerance away).
+  TexelFit& bright = fits[size_t(atlas.Lookup(35, 4))];
+  bright.material.diffuse_albedo = glm::vec3(0.3f);
+  EXPECT_FALSE(RegionPrior(atlas, fits, size_t(atlas.Lookup(35, 4)), options, local, &region));
+  // A confident texel keeps its own fit; and with the region prior off, none has one.
+  EXPECT_FALSE(RegionPrior(atlas, fits, size_t(atlas.Lookup(3, 4)), options, local, &region));
+  options.region_radius = 0;
+  EXPECT_FALSE(RegionPrior(atlas, fits, dark, options, local, &region));
+  EXPECT_FALSE(PriorsDiffer(local, local, options));
+}
+
 }  // namespace
 }  // namespace relume
