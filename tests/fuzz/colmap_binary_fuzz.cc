@@ -9,11 +9,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const auto dir = relume::fuzz::ScratchDir() / "model";
-  relume::fuzz::fs::create_directories(dir);
-  const auto parts = relume::fuzz::SplitFiles(relume::fuzz::AsView(data, size), 3);
-  relume::fuzz::WriteBytes(dir / "cameras.bin", parts[0]);
-  relume::fuzz::WriteBytes(dir / "images.bin", parts[1]);
-  relume::fuzz::WriteBytes(dir / "points3D.bin", parts[2]);
+  const auto dir = relume::fuzz::WriteColmapModel(data, size, ".bin");
   return relume::fuzz::Accepting([&] { relume::ReadColmapModel(dir); });
 }

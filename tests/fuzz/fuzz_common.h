@@ -74,4 +74,16 @@ int Accepting(F&& read) {
 // Quiet logging: the readers' warnings would flood the fuzzer's output.
 inline void Quiet() { spdlog::set_level(spdlog::level::off); }
 
+// A COLMAP model folder in the scratch folder from the input: cameras, images and points3D
+// (each with `extension`, ".bin" or ".txt") joined by kFileSeparator.
+inline fs::path WriteColmapModel(const uint8_t* data, size_t size, const std::string& extension) {
+  const fs::path dir = ScratchDir() / "model";
+  fs::create_directories(dir);
+  const auto parts = SplitFiles(AsView(data, size), 3);
+  WriteBytes(dir / ("cameras" + extension), parts[0]);
+  WriteBytes(dir / ("images" + extension), parts[1]);
+  WriteBytes(dir / ("points3D" + extension), parts[2]);
+  return dir;
+}
+
 }  // namespace relume::fuzz
