@@ -26,7 +26,9 @@ struct FitOptions {
   float prior_f0_sigma = 0.2f;
   float prior_log_alpha_sigma = 1.5f;
   // Expected measurement noise: floor + relative * radiance (JPEG, sensor, registration).
-  float noise_floor = 0.005f;
+  // The floor is near a dark sample's own noise (an 8-bit sRGB step is 3e-4 there): wider, a
+  // polished metal's dim tail sits inside it and the priors, not its shape, pick the lobe.
+  float noise_floor = 0.001f;
   float noise_relative = 0.05f;
   // Residuals beyond this many noise widths count less and less (Cauchy loss).
   float robust_scale = 1.0f;

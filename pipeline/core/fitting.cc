@@ -29,6 +29,8 @@ void FitOptions::Check() const {
   if (!(normal_prior_sigma > 0) || !(neighbourhood_normal_sigma > 0)) {
     Fail("the normal priors' widths must be positive");
   }
+  if (!(noise_floor > 0)) Fail("--noise-floor must be positive");
+  if (!(noise_relative >= 0)) Fail("--noise-relative must not be negative");
   if (!(robust_scale > 0)) Fail("--robust-scale must be positive");
   if (!(view_weight_exponent >= 0 && view_weight_exponent <= 16)) {
     Fail("--view-weight-exponent must be in [0, 16]");

@@ -68,6 +68,13 @@ int main(int argc, char** argv) {
                        "for well-sampled texels of its diffuse albedo to take its prior from (0: "
                        "only the neighbourhood)")
             ->capture_default_str();
+        app.add_option("--noise-floor", options.noise_floor,
+                       "Noise width of a dark measurement, in linear pixel units (each sample's "
+                       "width is this plus --noise-relative times its radiance)")
+            ->capture_default_str();
+        app.add_option("--noise-relative", options.noise_relative,
+                       "Noise width's share of a sample's radiance (JPEG, photon noise)")
+            ->capture_default_str();
         app.add_option("--robust-scale", options.robust_scale,
                        "Residuals beyond this many noise widths are down-weighted (Cauchy loss)")
             ->capture_default_str();
@@ -115,6 +122,8 @@ int main(int argc, char** argv) {
             {"region_min_confidence", options.region_min_confidence},
             {"region_albedo_tolerance", options.region_albedo_tolerance},
             {"region_max_extra_error", options.region_max_extra_error},
+            {"noise_floor", options.noise_floor},
+            {"noise_relative", options.noise_relative},
             {"robust_scale", options.robust_scale},
             {"view_weight_exponent", options.view_weight_exponent},
             {"interreflection_rays", interreflection_rays},

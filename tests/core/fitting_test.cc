@@ -154,6 +154,56 @@ TEST(FitTexel, ClippedMetalTakesTheMetalHypothesis) {
               truth.specular_f0.z / truth.specular_f0.x, 0.03f);
 }
 
+// Polished copper (the torus_metal shoot's): only a photo straight on saw the peak, and it
+// clipped. The tail the others saw is dim (1e-3 .. 0.1 here) but measured to a few per cent,
+// and its shape, D ~ alpha^2 / (alpha^2 + tan^2)^2, still tells a narrow bright lobe from a
+// wide dim one with the same F0 alpha^2. That takes a noise floor near the dark samples' own
+// noise: at 0.005 (five times a JPEG's steps there) every tail sample sits inside the floor,
+// the priors decide, and the copper comes out a dim dielectric (F0 0.15, alpha 0.13).
+TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.0f);
+  truth.specular_f0 = {0.95f, 0.64f, 0.54f};
+  truth.alpha = 0.046f;
+  Synthetic photographed = MakeTexel(truth, 64);
+  for (size_t i = 0; i < photographed.obs.size(); ++i) {
+    const float u = float((i * 2654435761u) % 1000u) / 1000.0f - 0.5f;  // +-2 % noise
+    photographed.obs[i].radiance *= 1.0f + 0.04f * u;
+  }
+  // Keep the photos whose halfway vector is 16 degrees or more off the normal, and the one
+  // nearest the peak.
+  Synthetic s = Clip(photographed);
+  auto theta_h = [&](const Observation& o) {
+    const PhotoGeometry& p = s.photos[o.photo];
+    const glm::vec3 h =
+        glm::normalize(glm::normalize(p.flash - s.x) + glm::normalize(p.center - s.x));
+    return glm::degrees(std::acos(std::min(1.0f, glm::dot(h, s.n))));
+  };
+  const auto nearest = std::min_element(
+      s.obs.begin(), s.obs.end(),
+      [&](const Observation& a, const Observation& b) { return theta_h(a) < theta_h(b); });
+  const Observation peak = *nearest;
+  std::erase_if(s.obs, [&](const Observation& o) { return theta_h(o) < 16.0f; });
+  s.obs.push_back(peak);
+  int clipped = 0, dim = 0;
+  for (const Observation& o : s.obs) {
+    clipped += int(o.saturated != 0);
+    dim += int(o.radiance.x < 0.1f);
+  }
+  ASSERT_GE(clipped, 1);
+  ASSERT_GE(dim, 20);
+  ASSERT_LT(theta_h(peak), 3.0f);
+  const TexelFit fit = Fit(s, glm::vec3(0.0f));
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(fit.material.specular_f0[c], truth.specular_f0[c], 0.05f * truth.specular_f0[c]);
+  }
+  EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.05f * truth.alpha);
+  EXPECT_LT(glm::length(fit.material.diffuse_albedo), 0.01f);
+  FitOptions wide_floor;
+  wide_floor.noise_floor = 0.005f;
+  EXPECT_LT(Fit(s, glm::vec3(0.0f), wide_floor).material.specular_f0.x, 0.5f);
+}
+
 // A rough blue glaze photographed with the highlight over-exposed: near the peak its blue
 // channel clips, its red (little diffuse, the same white highlight) does not. Those red
 // readings still measure the lobe; were every channel of a clipped sample only a bound, the
@@ -303,6 +353,12 @@ TEST(FitOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.robust_scale = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.noise_floor = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.noise_relative = -0.1f;
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.region_radius = -1;
