@@ -63,6 +63,14 @@ namespace {
 // The metal hypothesis is given up when its best alpha-grid start costs this many times the
 // dielectric's best start.
 constexpr double kHopelessStartRatio = 4.0;
+// LogAlphaSpread where the samples do not fix alpha at all.
+constexpr double kUnconstrainedSpread = 10.0;
+// The confidence measures the peak's coverage against alpha * exp(-this * LogAlphaSpread).
+// Half a spread: on suzanne_dielectric the texels it calls confident then have alpha's median
+// error 0.020 (0.029 against the fitted alpha alone), on torus_metal the confident metal
+// texels facing down have F0 wrong by half at 1.9 % (5.5 %). A whole spread would take a
+// quarter more of suzanne's texels out of the region prior's donors.
+constexpr double kCoverageSpreads = 0.5;
 
 // The per-sample quantities the model needs, precomputed once per texel.
 struct FitSample {
@@ -207,13 +215,36 @@ struct TexelCost {
   }
 };
 
+// How narrowly the samples fix log alpha at the solution `p`: its marginal standard deviation
+// under the Gauss–Newton approximation, with alpha's own prior left out (those on rho_d and F0
+// stay: seen only in its tail, where the data fix F0 alpha^2 alone, a lobe could otherwise
+// trade width for brightness without bound).
+template <typename Function, typename Params>
+double LogAlphaSpread(const Function& function, const Params& p, const TexelPrior& prior) {
+  constexpr int kParams = Params::RowsAtCompileTime;
+  Eigen::VectorXd residuals(function.NumResiduals());
+  Eigen::Matrix<double, Eigen::Dynamic, kParams> jacobian(function.NumResiduals(), kParams);
+  if (!function(p.data(), residuals.data(), jacobian.data())) return kUnconstrainedSpread;
+  Eigen::Matrix<double, kParams, kParams> information = jacobian.transpose() * jacobian;
+  information(6, 6) -= 1.0 / (double(prior.log_alpha_sigma) * prior.log_alpha_sigma);
+  information.diagonal().array() += 1e-9;
+  const Eigen::LDLT<Eigen::Matrix<double, kParams, kParams>> ldlt(information);
+  if (ldlt.info() != Eigen::Success) return kUnconstrainedSpread;
+  const Params unit = Params::Unit(6);
+  const double variance = unit.dot(ldlt.solve(unit));
+  return variance > 0 && std::isfinite(variance)
+             ? std::min(std::sqrt(variance), kUnconstrainedSpread)
+             : kUnconstrainedSpread;
+}
+
 // Levenberg–Marquardt from `start` (rho_d, F0, log alpha); returns the parameters, with the
-// normal offsets appended (zero without refinement).
+// normal offsets appended (zero without refinement), and LogAlphaSpread at the solution.
 template <bool kRefineNormal>
 Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
                                        const TexelPrior& prior, const glm::vec3& n,
                                        const Eigen::Matrix<double, 7, 1>& start,
-                                       const FitOptions& options, double* final_cost) {
+                                       const FitOptions& options, double* final_cost,
+                                       double* log_alpha_spread) {
   using Cost = TexelCost<kRefineNormal>;
   using Function = ceres::TinySolverAutoDiffFunction<Cost, Eigen::Dynamic, Cost::kParams>;
   Cost cost{&samples, options.smith_g, options.robust_scale, prior};
@@ -228,6 +259,7 @@ Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
   solver.options.max_num_iterations = options.max_iterations;
   solver.Solve(function, &p);
   *final_cost = solver.summary.final_cost;
+  *log_alpha_spread = LogAlphaSpread(function, p, prior);
   Eigen::Matrix<double, 9, 1> out = Eigen::Matrix<double, 9, 1>::Zero();
   out.template head<Cost::kParams>() = p;
   return out;
@@ -352,7 +384,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
   // `grid_cost` (when given) receives the start's cost; above `give_up_above` the LM is not run.
   // Unsolved (given up, or the LM diverged), it returns the start at infinite `cost`.
-  auto solve = [&](const TexelPrior& hypothesis, double* cost, double* grid_cost,
+  auto solve = [&](const TexelPrior& hypothesis, double* cost, double* grid_cost, double* spread,
                    double give_up_above = std::numeric_limits<double>::max()) {
     float best_alpha = std::exp(hypothesis.log_alpha);
     glm::vec3 best_f0 = hypothesis.f0;
@@ -372,23 +404,25 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     if (grid_cost != nullptr) *grid_cost = best_cost;
     Eigen::Matrix<double, 9, 1> p;
     if (best_cost <= give_up_above) {
-      p = options.refine_normals ? SolveTexel<true>(samples, hypothesis, n, start, options, cost)
-                                 : SolveTexel<false>(samples, hypothesis, n, start, options, cost);
+      p = options.refine_normals
+              ? SolveTexel<true>(samples, hypothesis, n, start, options, cost, spread)
+              : SolveTexel<false>(samples, hypothesis, n, start, options, cost, spread);
       if (p.allFinite()) return p;
     }
     p.setZero();
     p.head<7>() = start;
     *cost = std::numeric_limits<double>::max();
+    *spread = kUnconstrainedSpread;
     return p;
   };
-  double cost = 0, grid_cost = 0;
-  Eigen::Matrix<double, 9, 1> p = solve(prior, &cost, &grid_cost);
+  double cost = 0, grid_cost = 0, spread = kUnconstrainedSpread;
+  Eigen::Matrix<double, 9, 1> p = solve(prior, &cost, &grid_cost, &spread);
   // A texel with (almost) no diffuse reflection may be metal, whose clipped highlight leaves
   // only the lobe's tails, where D ~ alpha^2 / sin^4: F0 alpha^2 is then all the data fix, and
   // the dielectric prior would pick a dim, wide lobe. Fit the metal hypothesis as well and keep
   // whichever explains the samples with less cost, its own prior included (MAP).
   if (options.metal_hypothesis && std::max({p[0], p[1], p[2]}) < options.metal_max_diffuse) {
-    double metal_cost = 0;
+    double metal_cost = 0, metal_spread = kUnconstrainedSpread;
     // The metal's hue: what the dielectric fit split between its lobe and a diffuse term that
     // may be the metal's own wide lobe.
     const TexelPrior metal =
@@ -396,8 +430,11 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     // A metal whose best start explains the samples several times worse than the dielectric's
     // start (a texel with a real diffuse term) is not worth its LM: half the fit's time.
     const Eigen::Matrix<double, 9, 1> q =
-        solve(metal, &metal_cost, nullptr, kHopelessStartRatio * grid_cost);
-    if (metal_cost < cost) p = q;
+        solve(metal, &metal_cost, nullptr, &metal_spread, kHopelessStartRatio * grid_cost);
+    if (metal_cost < cost) {
+      p = q;
+      spread = metal_spread;
+    }
   }
 
   Material& m = fit.material;
@@ -424,7 +461,10 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   }
   const double n_values = 3.0 * samples.size();
   fit.rms_error = float(std::sqrt(sum_sq / n_values) / std::max(sum_signal / n_values, 1e-4));
-  fit.lobe_coverage = LobeCoverage(samples, m.alpha);
+  // Measured against a narrower alpha than the fit's when the samples leave it loose: a lobe
+  // fitted wide because nothing near its peak was seen would otherwise count its own tail as
+  // the peak.
+  fit.lobe_coverage = LobeCoverage(samples, m.alpha * float(std::exp(-kCoverageSpreads * spread)));
   fit.confidence = std::min(1.0f, float(samples.size()) / (3.0f * options.min_samples)) *
                    (0.1f + 0.9f * fit.lobe_coverage);
   return fit;

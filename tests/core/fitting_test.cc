@@ -61,6 +61,22 @@ Synthetic MakeTexel(const Material& m, int count, glm::vec3 normal = {0, 0, 1}) 
   return s;
 }
 
+// Deterministic relative noise of +-amplitude on every reading (a render's, a JPEG's).
+void AddNoise(Synthetic* s, float amplitude) {
+  for (size_t i = 0; i < s->obs.size(); ++i) {
+    const float u = float((i * 2654435761u) % 1000u) / 1000.0f - 0.5f;
+    s->obs[i].radiance *= 1.0f + 2.0f * amplitude * u;
+  }
+}
+
+// Degrees between the normal and the halfway vector of observation `o`'s flash and camera.
+float HalfwayAngle(const Synthetic& s, const Observation& o) {
+  const PhotoGeometry& p = s.photos[o.photo];
+  const glm::vec3 h =
+      glm::normalize(glm::normalize(p.flash - s.x) + glm::normalize(p.center - s.x));
+  return glm::degrees(std::acos(std::min(1.0f, glm::dot(h, s.n))));
+}
+
 void ExpectRecovered(const Material& truth, const TexelFit& fit, double rho_tol = 0.02) {
   const Material& m = fit.material;
   for (int c = 0; c < 3; ++c) {
@@ -166,19 +182,11 @@ TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
   truth.specular_f0 = {0.95f, 0.64f, 0.54f};
   truth.alpha = 0.046f;
   Synthetic photographed = MakeTexel(truth, 64);
-  for (size_t i = 0; i < photographed.obs.size(); ++i) {
-    const float u = float((i * 2654435761u) % 1000u) / 1000.0f - 0.5f;  // +-2 % noise
-    photographed.obs[i].radiance *= 1.0f + 0.04f * u;
-  }
+  AddNoise(&photographed, 0.02f);
   // Keep the photos whose halfway vector is 16 degrees or more off the normal, and the one
   // nearest the peak.
   Synthetic s = Clip(photographed);
-  auto theta_h = [&](const Observation& o) {
-    const PhotoGeometry& p = s.photos[o.photo];
-    const glm::vec3 h =
-        glm::normalize(glm::normalize(p.flash - s.x) + glm::normalize(p.center - s.x));
-    return glm::degrees(std::acos(std::min(1.0f, glm::dot(h, s.n))));
-  };
+  auto theta_h = [&](const Observation& o) { return HalfwayAngle(s, o); };
   const auto nearest = std::min_element(
       s.obs.begin(), s.obs.end(),
       [&](const Observation& a, const Observation& b) { return theta_h(a) < theta_h(b); });
@@ -214,13 +222,10 @@ TEST(FitTexel, AChannelThatDidNotClipStillMeasures) {
   truth.specular_f0 = glm::vec3(0.04f);
   truth.alpha = 0.4f;
   Synthetic photographed = MakeTexel(truth, 64);
+  // Noise, so that the data do not pin alpha without the peak.
+  AddNoise(&photographed, 0.04f);
   float peak_blue = 0;
-  for (size_t i = 0; i < photographed.obs.size(); ++i) {
-    // Deterministic +-4 % noise, so that the data do not pin alpha without the peak.
-    const float u = float((i * 2654435761u) % 1000u) / 1000.0f - 0.5f;
-    photographed.obs[i].radiance *= 1.0f + 0.08f * u;
-    peak_blue = std::max(peak_blue, photographed.obs[i].radiance.z);
-  }
+  for (const Observation& o : photographed.obs) peak_blue = std::max(peak_blue, o.radiance.z);
   const Synthetic s = Clip(photographed, 0.4f * peak_blue);
   int blue_only = 0;
   for (const Observation& o : s.obs) blue_only += int(o.saturated == 4u);
@@ -335,6 +340,28 @@ TEST(FitTexel, ConfidenceSaysWhenThePeakWasNotSeen) {
   EXPECT_LT(tail.lobe_coverage, 0.1f);
   EXPECT_GT(tail.confidence, 0.0f);
   EXPECT_LT(tail.confidence, 0.2f);
+}
+
+// A glossy yellow paint (torus_metal's) whose photos all stood 16 degrees and more off its
+// specular peak: over two alphas out, so its samples fix neither alpha nor F0, and the fit
+// keeps about the prior's wide lobe. Measured against that fitted alpha, the nearest halfway
+// vector would lie inside the lobe and the texel would call itself seen (0.9); measured
+// against the narrowest alpha the samples allow, it says the peak was missed.
+TEST(FitTexel, ConfidenceDoesNotCountAWideFittedLobesTailAsItsPeak) {
+  Material truth;
+  truth.diffuse_albedo = {0.6f, 0.53f, 0.15f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.073f;
+  Synthetic s = MakeTexel(truth, 64);
+  std::erase_if(s.obs, [&](const Observation& o) { return HalfwayAngle(s, o) < 16.0f; });
+  ASSERT_GE(s.obs.size(), 24u);
+  const TexelFit fit = Fit(s, truth.diffuse_albedo);
+  EXPECT_GT(fit.material.alpha, 2.0f * truth.alpha);
+  EXPECT_LT(fit.confidence, 0.5f);
+  // Seen at its peak, the same paint is fitted and trusted.
+  const TexelFit seen = Fit(MakeTexel(truth, 64), truth.diffuse_albedo);
+  EXPECT_NEAR(seen.material.alpha, truth.alpha, 0.1f * truth.alpha);
+  EXPECT_GT(seen.confidence, 0.9f);
 }
 
 TEST(FitOptions, Check) {
