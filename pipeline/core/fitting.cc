@@ -237,14 +237,19 @@ double LogAlphaSpread(const Function& function, const Params& p, const TexelPrio
              : kUnconstrainedSpread;
 }
 
-// Levenberg–Marquardt from `start` (rho_d, F0, log alpha); returns the parameters, with the
-// normal offsets appended (zero without refinement), and LogAlphaSpread at the solution.
+// One hypothesis's solution: rho_d, F0, log alpha and the normal offsets (zero without
+// refinement), its cost (prior included), and how loosely its samples fix log alpha.
+struct TexelSolution {
+  Eigen::Matrix<double, 9, 1> params = Eigen::Matrix<double, 9, 1>::Zero();
+  double cost = std::numeric_limits<double>::max();
+  double log_alpha_spread = kUnconstrainedSpread;
+};
+
+// Levenberg–Marquardt from `start` (rho_d, F0, log alpha).
 template <bool kRefineNormal>
-Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
-                                       const TexelPrior& prior, const glm::vec3& n,
-                                       const Eigen::Matrix<double, 7, 1>& start,
-                                       const FitOptions& options, double* final_cost,
-                                       double* log_alpha_spread) {
+TexelSolution SolveTexel(const std::vector<FitSample>& samples, const TexelPrior& prior,
+                         const glm::vec3& n, const Eigen::Matrix<double, 7, 1>& start,
+                         const FitOptions& options) {
   using Cost = TexelCost<kRefineNormal>;
   using Function = ceres::TinySolverAutoDiffFunction<Cost, Eigen::Dynamic, Cost::kParams>;
   Cost cost{&samples, options.smith_g, options.robust_scale, prior};
@@ -258,10 +263,10 @@ Eigen::Matrix<double, 9, 1> SolveTexel(const std::vector<FitSample>& samples,
   ceres::TinySolver<Function> solver;
   solver.options.max_num_iterations = options.max_iterations;
   solver.Solve(function, &p);
-  *final_cost = solver.summary.final_cost;
-  *log_alpha_spread = LogAlphaSpread(function, p, prior);
-  Eigen::Matrix<double, 9, 1> out = Eigen::Matrix<double, 9, 1>::Zero();
-  out.template head<Cost::kParams>() = p;
+  TexelSolution out;
+  out.params.template head<Cost::kParams>() = p;
+  out.cost = solver.summary.final_cost;
+  out.log_alpha_spread = LogAlphaSpread(function, p, prior);
   return out;
 }
 
@@ -383,8 +388,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
 
   // A start in the right basin (a coarse alpha grid), then LM, under `hypothesis`'s prior.
   // `grid_cost` (when given) receives the start's cost; above `give_up_above` the LM is not run.
-  // Unsolved (given up, or the LM diverged), it returns the start at infinite `cost`.
-  auto solve = [&](const TexelPrior& hypothesis, double* cost, double* grid_cost, double* spread,
+  // Unsolved (given up, or the LM diverged), it returns the start at infinite cost.
+  auto solve = [&](const TexelPrior& hypothesis, double* grid_cost,
                    double give_up_above = std::numeric_limits<double>::max()) {
     float best_alpha = std::exp(hypothesis.log_alpha);
     glm::vec3 best_f0 = hypothesis.f0;
@@ -402,40 +407,39 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     start << hypothesis.diffuse.x, hypothesis.diffuse.y, hypothesis.diffuse.z, best_f0.x, best_f0.y,
         best_f0.z, std::log(best_alpha);
     if (grid_cost != nullptr) *grid_cost = best_cost;
-    Eigen::Matrix<double, 9, 1> p;
     if (best_cost <= give_up_above) {
-      p = options.refine_normals
-              ? SolveTexel<true>(samples, hypothesis, n, start, options, cost, spread)
-              : SolveTexel<false>(samples, hypothesis, n, start, options, cost, spread);
-      if (p.allFinite()) return p;
+      const TexelSolution solved = options.refine_normals
+                                       ? SolveTexel<true>(samples, hypothesis, n, start, options)
+                                       : SolveTexel<false>(samples, hypothesis, n, start, options);
+      if (solved.params.allFinite()) return solved;
     }
-    p.setZero();
-    p.head<7>() = start;
-    *cost = std::numeric_limits<double>::max();
-    *spread = kUnconstrainedSpread;
-    return p;
+    TexelSolution unsolved;
+    unsolved.params.head<7>() = start;
+    return unsolved;
   };
-  double cost = 0, grid_cost = 0, spread = kUnconstrainedSpread;
-  Eigen::Matrix<double, 9, 1> p = solve(prior, &cost, &grid_cost, &spread);
+  double grid_cost = 0;
+  TexelSolution best = solve(prior, &grid_cost);
+  const Eigen::Matrix<double, 9, 1>& dielectric = best.params;
   // A texel with (almost) no diffuse reflection may be metal, whose clipped highlight leaves
   // only the lobe's tails, where D ~ alpha^2 / sin^4: F0 alpha^2 is then all the data fix, and
   // the dielectric prior would pick a dim, wide lobe. Fit the metal hypothesis as well and keep
   // whichever explains the samples with less cost, its own prior included (MAP).
-  if (options.metal_hypothesis && std::max({p[0], p[1], p[2]}) < options.metal_max_diffuse) {
-    double metal_cost = 0, metal_spread = kUnconstrainedSpread;
+  if (options.metal_hypothesis &&
+      std::max({dielectric[0], dielectric[1], dielectric[2]}) < options.metal_max_diffuse) {
     // The metal's hue: what the dielectric fit split between its lobe and a diffuse term that
     // may be the metal's own wide lobe.
     const TexelPrior metal =
-        MetalPrior(prior, glm::vec3(p[0] + p[3], p[1] + p[4], p[2] + p[5]), options);
+        MetalPrior(prior,
+                   glm::vec3(dielectric[0] + dielectric[3], dielectric[1] + dielectric[4],
+                             dielectric[2] + dielectric[5]),
+                   options);
     // A metal whose best start explains the samples several times worse than the dielectric's
     // start (a texel with a real diffuse term) is not worth its LM: half the fit's time.
-    const Eigen::Matrix<double, 9, 1> q =
-        solve(metal, &metal_cost, nullptr, &metal_spread, kHopelessStartRatio * grid_cost);
-    if (metal_cost < cost) {
-      p = q;
-      spread = metal_spread;
-    }
+    TexelSolution as_metal = solve(metal, nullptr, kHopelessStartRatio * grid_cost);
+    if (as_metal.cost < best.cost) best = std::move(as_metal);
   }
+  const Eigen::Matrix<double, 9, 1>& p = best.params;
+  const double spread = best.log_alpha_spread;
 
   Material& m = fit.material;
   m.diffuse_albedo = glm::clamp(glm::vec3(p[0], p[1], p[2]), 0.0f, 1.0f);
