@@ -408,9 +408,9 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
         best_f0.z, std::log(best_alpha);
     if (grid_cost != nullptr) *grid_cost = best_cost;
     if (best_cost <= give_up_above) {
-      const TexelSolution solved = options.refine_normals
-                                       ? SolveTexel<true>(samples, hypothesis, n, start, options)
-                                       : SolveTexel<false>(samples, hypothesis, n, start, options);
+      TexelSolution solved = options.refine_normals
+                                 ? SolveTexel<true>(samples, hypothesis, n, start, options)
+                                 : SolveTexel<false>(samples, hypothesis, n, start, options);
       if (solved.params.allFinite()) return solved;
     }
     TexelSolution unsolved;
@@ -463,13 +463,13 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
       sum_signal += s.radiance[c];
     }
   }
-  const double n_values = 3.0 * samples.size();
+  const double n_values = 3.0 * double(samples.size());
   fit.rms_error = float(std::sqrt(sum_sq / n_values) / std::max(sum_signal / n_values, 1e-4));
   // Measured against a narrower alpha than the fit's when the samples leave it loose: a lobe
   // fitted wide because nothing near its peak was seen would otherwise count its own tail as
   // the peak.
   fit.lobe_coverage = LobeCoverage(samples, m.alpha * float(std::exp(-kCoverageSpreads * spread)));
-  fit.confidence = std::min(1.0f, float(samples.size()) / (3.0f * options.min_samples)) *
+  fit.confidence = std::min(1.0f, float(samples.size()) / (3.0f * float(options.min_samples))) *
                    (0.1f + 0.9f * fit.lobe_coverage);
   return fit;
 }
