@@ -238,12 +238,40 @@ double LogAlphaSpread(const Function& function, const Params& p, const TexelPrio
 }
 
 // One hypothesis's solution: rho_d, F0, log alpha and the normal offsets (zero without
-// refinement), its cost (prior included), and how loosely its samples fix log alpha.
+// refinement), and its cost (prior included; infinite where it was not solved).
 struct TexelSolution {
   Eigen::Matrix<double, 9, 1> params = Eigen::Matrix<double, 9, 1>::Zero();
   double cost = std::numeric_limits<double>::max();
-  double log_alpha_spread = kUnconstrainedSpread;
+  bool Solved() const { return cost < std::numeric_limits<double>::max(); }
 };
+
+// TinySolver's autodiff wrapper keeps a reference to the functor: the cost must outlive it.
+template <bool kRefineNormal>
+using TexelFunction = ceres::TinySolverAutoDiffFunction<TexelCost<kRefineNormal>, Eigen::Dynamic,
+                                                        TexelCost<kRefineNormal>::kParams>;
+
+// The residuals of `samples` under `prior` about normal `n`, as the LM sees them.
+template <bool kRefineNormal>
+TexelCost<kRefineNormal> MakeTexelCost(const std::vector<FitSample>& samples,
+                                       const TexelPrior& prior, const glm::vec3& n,
+                                       const FitOptions& options) {
+  TexelCost<kRefineNormal> cost{&samples, options.smith_g, options.robust_scale, prior};
+  cost.n = n;
+  TangentFrame(n, &cost.t1, &cost.t2);
+  cost.normal_sigma = prior.normal_sigma;
+  return cost;
+}
+
+// LogAlphaSpread of a solved hypothesis.
+template <bool kRefineNormal>
+double SolutionSpread(const std::vector<FitSample>& samples, const TexelPrior& prior,
+                      const glm::vec3& n, const FitOptions& options,
+                      const TexelSolution& solution) {
+  const Eigen::Matrix<double, TexelCost<kRefineNormal>::kParams, 1> p =
+      solution.params.template head<TexelCost<kRefineNormal>::kParams>();
+  const TexelCost<kRefineNormal> cost = MakeTexelCost<kRefineNormal>(samples, prior, n, options);
+  return LogAlphaSpread(TexelFunction<kRefineNormal>(cost), p, prior);
+}
 
 // Levenberg–Marquardt from `start` (rho_d, F0, log alpha).
 template <bool kRefineNormal>
@@ -251,22 +279,17 @@ TexelSolution SolveTexel(const std::vector<FitSample>& samples, const TexelPrior
                          const glm::vec3& n, const Eigen::Matrix<double, 7, 1>& start,
                          const FitOptions& options) {
   using Cost = TexelCost<kRefineNormal>;
-  using Function = ceres::TinySolverAutoDiffFunction<Cost, Eigen::Dynamic, Cost::kParams>;
-  Cost cost{&samples, options.smith_g, options.robust_scale, prior};
-  cost.n = n;
-  TangentFrame(n, &cost.t1, &cost.t2);
-  cost.normal_sigma = prior.normal_sigma;
-  Function function(cost);
+  const Cost cost = MakeTexelCost<kRefineNormal>(samples, prior, n, options);
+  TexelFunction<kRefineNormal> function(cost);
   Eigen::Matrix<double, Cost::kParams, 1> p;
   p.template head<7>() = start;
   if constexpr (kRefineNormal) p.template tail<2>().setZero();
-  ceres::TinySolver<Function> solver;
+  ceres::TinySolver<TexelFunction<kRefineNormal>> solver;
   solver.options.max_num_iterations = options.max_iterations;
   solver.Solve(function, &p);
   TexelSolution out;
   out.params.template head<Cost::kParams>() = p;
   out.cost = solver.summary.final_cost;
-  out.log_alpha_spread = LogAlphaSpread(function, p, prior);
   return out;
 }
 
@@ -419,7 +442,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   };
   double grid_cost = 0;
   TexelSolution best = solve(prior, &grid_cost);
-  const Eigen::Matrix<double, 9, 1>& dielectric = best.params;
+  const Eigen::Matrix<double, 9, 1> dielectric = best.params;
+  TexelPrior best_prior = prior;
   // A texel with (almost) no diffuse reflection may be metal, whose clipped highlight leaves
   // only the lobe's tails, where D ~ alpha^2 / sin^4: F0 alpha^2 is then all the data fix, and
   // the dielectric prior would pick a dim, wide lobe. Fit the metal hypothesis as well and keep
@@ -428,7 +452,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
       std::max({dielectric[0], dielectric[1], dielectric[2]}) < options.metal_max_diffuse) {
     // The metal's hue: what the dielectric fit split between its lobe and a diffuse term that
     // may be the metal's own wide lobe.
-    const TexelPrior metal =
+    TexelPrior metal =
         MetalPrior(prior,
                    glm::vec3(dielectric[0] + dielectric[3], dielectric[1] + dielectric[4],
                              dielectric[2] + dielectric[5]),
@@ -436,10 +460,18 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     // A metal whose best start explains the samples several times worse than the dielectric's
     // start (a texel with a real diffuse term) is not worth its LM: half the fit's time.
     TexelSolution as_metal = solve(metal, nullptr, kHopelessStartRatio * grid_cost);
-    if (as_metal.cost < best.cost) best = std::move(as_metal);
+    if (as_metal.cost < best.cost) {
+      best = std::move(as_metal);
+      best_prior = std::move(metal);
+    }
   }
   const Eigen::Matrix<double, 9, 1>& p = best.params;
-  const double spread = best.log_alpha_spread;
+  // Only the hypothesis kept needs it: one more Jacobian of its residuals.
+  double spread = kUnconstrainedSpread;
+  if (best.Solved()) {
+    spread = options.refine_normals ? SolutionSpread<true>(samples, best_prior, n, options, best)
+                                    : SolutionSpread<false>(samples, best_prior, n, options, best);
+  }
 
   Material& m = fit.material;
   m.diffuse_albedo = glm::clamp(glm::vec3(p[0], p[1], p[2]), 0.0f, 1.0f);
