@@ -452,7 +452,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
       std::max({dielectric[0], dielectric[1], dielectric[2]}) < options.metal_max_diffuse) {
     // The metal's hue: what the dielectric fit split between its lobe and a diffuse term that
     // may be the metal's own wide lobe.
-    TexelPrior metal =
+    const TexelPrior metal =
         MetalPrior(prior,
                    glm::vec3(dielectric[0] + dielectric[3], dielectric[1] + dielectric[4],
                              dielectric[2] + dielectric[5]),
@@ -462,7 +462,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     TexelSolution as_metal = solve(metal, nullptr, kHopelessStartRatio * grid_cost);
     if (as_metal.cost < best.cost) {
       best = std::move(as_metal);
-      best_prior = std::move(metal);
+      best_prior = metal;
     }
   }
   const Eigen::Matrix<double, 9, 1>& p = best.params;
