@@ -32,8 +32,15 @@ struct FitOptions {
   float noise_relative = 0.05f;
   // Residuals beyond this many noise widths count less and less (Cauchy loss).
   float robust_scale = 1.0f;
-  // Samples are weighted by (n.v)^exponent: grazing views blur texels and misregister.
-  float view_weight_exponent = 3.0f;
+  // Residuals are weighted by (n.v)^exponent: a pixel's registration error spans 1/(n.v) more
+  // surface at grazing. Steeper (3, before), the grazing views that tell a polished metal's
+  // rising tail from a dim paint's counted a hundredth as much, and the priors chose the paint.
+  float view_weight_exponent = 1.0f;
+  // A grazing view also blurs the diffuse texture (its pixel takes in the paint beyond an edge)
+  // and strays from Lambert's law: its noise gains this share of the diffuse estimate's
+  // radiance times (1/(n.v) - 1). A dark texel's grazing views, a metal's tail, keep their
+  // weight; a bright paint's count about as little as under (n.v)^3.
+  float grazing_diffuse_noise = 0.2f;
   // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
   // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior). Neighbours
   // are texels near in the atlas whose surface points are near in 3D too: the atlas packs

@@ -32,6 +32,7 @@ void FitOptions::Check() const {
   if (!(noise_floor > 0)) Fail("--noise-floor must be positive");
   if (!(noise_relative >= 0)) Fail("--noise-relative must not be negative");
   if (!(robust_scale > 0)) Fail("--robust-scale must be positive");
+  if (!(grazing_diffuse_noise >= 0)) Fail("--grazing-diffuse-noise must not be negative");
   if (!(view_weight_exponent >= 0 && view_weight_exponent <= 16)) {
     Fail("--view-weight-exponent must be in [0, 16]");
   }
@@ -391,14 +392,17 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   for (size_t i = 0; i < count; ++i) {
     const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
     if (g.n_dot_l <= 0.02f || g.n_dot_v <= 0.02f) continue;
-    const float luminance = glm::dot(obs[i].radiance, glm::vec3(0.2126f, 0.7152f, 0.0722f));
+    const glm::vec3 kLuminance(0.2126f, 0.7152f, 0.0722f);
+    const float luminance = glm::dot(obs[i].radiance, kLuminance);
+    const float irradiance = float(flash_intensity * g.n_dot_l / g.r2);
+    const float diffuse = irradiance * glm::dot(prior.diffuse, kLuminance) / float(kPi);
     // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
     // the diffuse samples while still letting them set F0 and alpha.
-    samples.push_back({float(flash_intensity * g.n_dot_l / g.r2), g.n_dot_l, g.n_dot_v,
-                       std::max(g.n_dot_h, 0.0f), obs[i].radiance,
-                       std::pow(g.n_dot_v, options.view_weight_exponent) /
-                           (options.noise_floor + options.noise_relative * luminance),
-                       obs[i].saturated, g.l, g.v, g.h, float(flash_intensity / g.r2),
+    const float noise = options.noise_floor + options.noise_relative * luminance +
+                        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse;
+    samples.push_back({irradiance, g.n_dot_l, g.n_dot_v, std::max(g.n_dot_h, 0.0f), obs[i].radiance,
+                       std::pow(g.n_dot_v, options.view_weight_exponent) / noise, obs[i].saturated,
+                       g.l, g.v, g.h, float(flash_intensity / g.r2),
                        indirect ? indirect[i] : glm::vec3(0.0f)});
   }
   TexelFit fit;

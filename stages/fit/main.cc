@@ -81,6 +81,10 @@ int main(int argc, char** argv) {
         app.add_option("--view-weight-exponent", options.view_weight_exponent,
                        "Samples weigh (n.v)^exponent, so grazing views count less")
             ->capture_default_str();
+        app.add_option("--grazing-diffuse-noise", options.grazing_diffuse_noise,
+                       "A grazing sample's extra noise: this share of its diffuse radiance "
+                       "times 1/(n.v) - 1 (texture blur, departures from Lambert)")
+            ->capture_default_str();
         app.add_option("--interreflection-rays", interreflection_rays,
                        "Rays per texel that find the flash light reflected onto it off the rest "
                        "of the object, which the diffuse fit then accounts for (0: ignore it)")
@@ -126,6 +130,7 @@ int main(int argc, char** argv) {
             {"noise_relative", options.noise_relative},
             {"robust_scale", options.robust_scale},
             {"view_weight_exponent", options.view_weight_exponent},
+            {"grazing_diffuse_noise", options.grazing_diffuse_noise},
             {"interreflection_rays", interreflection_rays},
             {"metal_hypothesis", options.metal_hypothesis},
             {"metal_f0", options.metal_f0},

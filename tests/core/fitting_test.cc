@@ -35,16 +35,19 @@ glm::vec3 ModelRadiance(const glm::vec3& x, const glm::vec3& n, const PhotoGeome
   return float(kFlash) * nl / r2 * (m.diffuse_albedo / float(kPi) + m.specular_f0 * lobe);
 }
 
-// Photos on a tilted spiral around the normal (0.5 .. 0.8 m away, up to 70 degrees off), with
-// the flash 6 cm "above" each lens, as a photographer walking around the object would take.
-Synthetic MakeTexel(const Material& m, int count, glm::vec3 normal = {0, 0, 1}) {
+// Photos on a tilted spiral around the normal (0.5 .. 0.8 m away, `min_degrees` to
+// `max_degrees` off), with the flash 6 cm "above" each lens, as a photographer walking around
+// the object would take.
+Synthetic MakeTexel(const Material& m, int count, glm::vec3 normal = {0, 0, 1},
+                    float min_degrees = 0.0f, float max_degrees = 70.0f) {
   Synthetic s;
   s.x = glm::vec3(0.01f, -0.02f, 0.03f);
   s.n = glm::normalize(normal);
   glm::vec3 t, b;
   OrthonormalBasis(s.n, &t, &b);
   for (int i = 0; i < count; ++i) {
-    const float theta = glm::radians(70.0f) * (float(i) + 0.5f) / float(count);
+    const float theta =
+        glm::radians(min_degrees + (max_degrees - min_degrees) * (float(i) + 0.5f) / float(count));
     const float phi = 2.39996323f * float(i);  // golden angle
     const float dist = 0.5f + 0.3f * float((i * 7) % count) / float(count);
     const glm::vec3 dir =
@@ -207,9 +210,36 @@ TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
   }
   EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.05f * truth.alpha);
   EXPECT_LT(glm::length(fit.material.diffuse_albedo), 0.01f);
+  // With the grazing views weighted down as they were (n.v)^3, the floor alone decides.
   FitOptions wide_floor;
+  wide_floor.view_weight_exponent = 3.0f;
+  wide_floor.grazing_diffuse_noise = 0.0f;
   wide_floor.noise_floor = 0.005f;
   EXPECT_LT(Fit(s, glm::vec3(0.0f), wide_floor).material.specular_f0.x, 0.5f);
+}
+
+// Copper on a torus's underside: no photo came within 45 degrees of its peak, so what tells
+// it from a dim dielectric of the same tail is how the tail rises towards grazing (D G/(n.v)
+// of a narrow bright lobe against a wide dim one over a dark diffuse). Weighting each residual
+// by (n.v)^3, the grazing views counted a hundredth as much and the priors picked the paint.
+TEST(FitTexel, MetalSeenOnlyFarFromItsPeakIsReadFromItsGrazingViews) {
+  Material truth;
+  truth.diffuse_albedo = glm::vec3(0.0f);
+  truth.specular_f0 = {0.95f, 0.64f, 0.54f};
+  truth.alpha = 0.12f;
+  Synthetic s = MakeTexel(truth, 24, {0, 0, 1}, 45.0f, 82.0f);
+  AddNoise(&s, 0.02f);
+  for (const Observation& o : s.obs) ASSERT_GT(HalfwayAngle(s, o), 40.0f);
+  const TexelFit fit = Fit(s, glm::vec3(0.01f));
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(fit.material.specular_f0[c], truth.specular_f0[c], 0.15f * truth.specular_f0[c]);
+  }
+  EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.15f * truth.alpha);
+  FitOptions steep;  // the weighting before
+  steep.view_weight_exponent = 3.0f;
+  steep.grazing_diffuse_noise = 0.0f;
+  const TexelFit steep_fit = Fit(s, glm::vec3(0.01f), steep);
+  EXPECT_LT(steep_fit.material.specular_f0.x, 0.5f);
 }
 
 // A rough blue glaze photographed with the highlight over-exposed: near the peak its blue
@@ -233,6 +263,35 @@ TEST(FitTexel, AChannelThatDidNotClipStillMeasures) {
   const TexelFit fit = Fit(s, truth.diffuse_albedo);
   EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.1f * truth.alpha);
   EXPECT_NEAR(fit.material.specular_f0.x, truth.specular_f0.x, 0.01f);
+}
+
+// Paint beside a darker paint: where a photo grazes the surface its pixel spans the texel and
+// the edge beyond it, and reads darker. Those views are the diffuse term's least reliable,
+// and their noise grows with the diffuse radiance they carry (`grazing_diffuse_noise`).
+TEST(FitTexel, GrazingViewsAcrossAnEdgeDoNotDarkenTheAlbedo) {
+  Material truth;
+  truth.diffuse_albedo = {0.5f, 0.3f, 0.15f};
+  truth.specular_f0 = glm::vec3(0.04f);
+  truth.alpha = 0.3f;
+  Synthetic s = MakeTexel(truth, 48, {0, 0, 1}, 0.0f, 84.0f);
+  // The further the view grazes, the more of the darker paint its pixel takes in.
+  int blurred = 0;
+  for (Observation& o : s.obs) {
+    const float n_dot_v = glm::dot(s.n, glm::normalize(s.photos[o.photo].center - s.x));
+    o.radiance *= 1.0f - 0.4f * (1.0f - n_dot_v) * (1.0f - n_dot_v);
+    blurred += int(n_dot_v < 0.4f);
+  }
+  ASSERT_GE(blurred, 6);
+  auto albedo_error = [&](const TexelFit& fit) {
+    return glm::length(fit.material.diffuse_albedo - truth.diffuse_albedo) /
+           glm::length(truth.diffuse_albedo);
+  };
+  const float with_term = albedo_error(Fit(s, truth.diffuse_albedo));
+  FitOptions without;
+  without.grazing_diffuse_noise = 0.0f;
+  const float without_term = albedo_error(Fit(s, truth.diffuse_albedo, without));
+  EXPECT_LT(with_term, 0.04f);
+  EXPECT_GT(without_term, 2.0f * with_term);
 }
 
 // A black glossy dielectric has little diffuse too, but its unclipped highlight pins F0 near
@@ -386,6 +445,9 @@ TEST(FitOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.noise_relative = -0.1f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.grazing_diffuse_noise = -0.1f;
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.region_radius = -1;
