@@ -32,6 +32,11 @@ struct Image {
   glm::vec3 CubicRgb(double x, double y) const;
 };
 
+// Rec. 709 (sRGB primaries) luminance of a linear colour.
+inline float Luminance(const glm::vec3& linear) {
+  return 0.2126f * linear.x + 0.7152f * linear.y + 0.0722f * linear.z;
+}
+
 float SrgbToLinear(float v);
 float LinearToSrgb(float v);
 // One value of a PNG/JPEG: 8-bit sRGB of the clipped linear value (alpha: linear).
@@ -42,7 +47,7 @@ constexpr uint8_t kAllChannelsClipped = 7;
 
 // A photo as the pipeline sees it: linear radiance, plus which pixels were clipped.
 struct Photo {
-  Image linear;                    // RGB, linear
+  Image linear;  // RGB, linear
   // Per pixel, bit c set where channel c reached the top of the encoding (a grey photo sets
   // all three): a highlight on a blue glaze clips blue long before red.
   std::vector<uint8_t> saturated;

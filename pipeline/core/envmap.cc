@@ -71,8 +71,6 @@ Image Downsample(const Image& src, int w, int h) {
   return dst;
 }
 
-float Luminance(const glm::vec3& c) { return glm::dot(c, glm::vec3(0.2126f, 0.7152f, 0.0722f)); }
-
 // Index i with cdf[i] <= u < cdf[i + 1] in a normalised CDF of n + 1 entries.
 int FindInterval(const float* cdf, int n, float u) {
   const int i = int(std::upper_bound(cdf, cdf + n + 1, u) - cdf) - 1;

@@ -14,6 +14,7 @@
 #include "relume/brdf.h"
 #include "relume/error.h"
 #include "relume/fitting_priors.h"
+#include "relume/image.h"
 #include "relume/stage.h"
 #include "relume/texel_fill.h"
 
@@ -392,10 +393,9 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   for (size_t i = 0; i < count; ++i) {
     const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
     if (g.n_dot_l <= 0.02f || g.n_dot_v <= 0.02f) continue;
-    const glm::vec3 kLuminance(0.2126f, 0.7152f, 0.0722f);
-    const float luminance = glm::dot(obs[i].radiance, kLuminance);
+    const float luminance = Luminance(obs[i].radiance);
     const float irradiance = float(flash_intensity * g.n_dot_l / g.r2);
-    const float diffuse = irradiance * glm::dot(prior.diffuse, kLuminance) / float(kPi);
+    const float diffuse = irradiance * Luminance(prior.diffuse) / float(kPi);
     // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
     // the diffuse samples while still letting them set F0 and alpha.
     const float noise = options.noise_floor + options.noise_relative * luminance +

@@ -15,6 +15,7 @@
 
 #include "relume/error.h"
 #include "relume/files.h"
+#include "relume/image.h"
 #include "relume/json_io.h"
 #include "relume/tangent_space.h"
 
@@ -25,8 +26,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr float kDielectricF0 = 0.04f;  // glTF's F0 for ior 1.5
-
-float Luminance(const glm::vec3& c) { return 0.2126f * c.x + 0.7152f * c.y + 0.0722f * c.z; }
 
 float Finite(float v) { return std::isfinite(v) ? v : 0.0f; }
 glm::vec3 Finite(const glm::vec3& v) { return {Finite(v.x), Finite(v.y), Finite(v.z)}; }
@@ -94,8 +93,8 @@ CornerMesh DedupeCorners(const Mesh& input) {
       glm::vec3 n = mesh.corner_normals[3 * f + c];
       const float len = glm::length(n);
       n = (std::isfinite(len) && len > 1e-8f) ? n / len : glm::normalize(face_normal);
-      const std::array<uint32_t, 6> key = {vertex, bits(uv.x), bits(uv.y),
-                                           bits(n.x), bits(n.y), bits(n.z)};
+      const std::array<uint32_t, 6> key = {vertex,    bits(uv.x), bits(uv.y),
+                                           bits(n.x), bits(n.y),  bits(n.z)};
       auto [it, inserted] = index_of.emplace(key, uint32_t(out.positions.size()));
       if (inserted) {
         out.positions.push_back(mesh.positions[vertex]);
@@ -119,8 +118,7 @@ std::vector<uint8_t> FittedTexels(const MaterialMaps& maps, const TexelAtlas& at
     for (int x = 0; x < r; ++x) {
       if (!Covered(atlas, x, y)) continue;
       const float kd = glm::dot(Finite(maps.diffuse_albedo.Rgb(x, y)), glm::vec3(1.0f));
-      const bool unseen =
-          has_confidence && !(maps.confidence.At(x, y, 0) > 0.0f) && !(kd > 1e-6f);
+      const bool unseen = has_confidence && !(maps.confidence.At(x, y, 0) > 0.0f) && !(kd > 1e-6f);
       known[size_t(y) * r + x] = !unseen;
     }
   }
@@ -274,25 +272,35 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
     hi = glm::max(hi, p);
     bin.F32(p.x), bin.F32(p.y), bin.F32(p.z);
   }
-  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
-                       {"count", n}, {"type", "VEC3"},
-                       {"min", {lo.x, lo.y, lo.z}}, {"max", {hi.x, hi.y, hi.z}}});
+  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)},
+                       {"componentType", kFloat},
+                       {"count", n},
+                       {"type", "VEC3"},
+                       {"min", {lo.x, lo.y, lo.z}},
+                       {"max", {hi.x, hi.y, hi.z}}});
   offset = bin.Align();
   for (const glm::vec3& v : mesh.normals) bin.F32(v.x), bin.F32(v.y), bin.F32(v.z);
-  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
-                       {"count", n}, {"type", "VEC3"}});
+  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)},
+                       {"componentType", kFloat},
+                       {"count", n},
+                       {"type", "VEC3"}});
   offset = bin.Align();
   for (const glm::vec4& t : tangents) bin.F32(t.x), bin.F32(t.y), bin.F32(t.z), bin.F32(t.w);
-  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
-                       {"count", n}, {"type", "VEC4"}});
+  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)},
+                       {"componentType", kFloat},
+                       {"count", n},
+                       {"type", "VEC4"}});
   offset = bin.Align();
   for (const glm::vec2& uv : mesh.uvs) bin.F32(uv.x), bin.F32(1.0f - uv.y);  // glTF: t down
-  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)}, {"componentType", kFloat},
-                       {"count", n}, {"type", "VEC2"}});
+  accessors.push_back({{"bufferView", view(offset, kArrayBuffer)},
+                       {"componentType", kFloat},
+                       {"count", n},
+                       {"type", "VEC2"}});
   offset = bin.Align();
   for (uint32_t i : mesh.indices) bin.U32(i);
   accessors.push_back({{"bufferView", view(offset, kElementArrayBuffer)},
-                       {"componentType", kUint32}, {"count", mesh.indices.size()},
+                       {"componentType", kUint32},
+                       {"count", mesh.indices.size()},
                        {"type", "SCALAR"}});
 
   Json images = Json::array(), textures = Json::array();
@@ -303,9 +311,8 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
     textures.push_back({{"sampler", 0}, {"source", images.size() - 1}});
     return int(textures.size() - 1);
   };
-  Json pbr_json = {{"baseColorFactor", {1.0, 1.0, 1.0, 1.0}},
-                   {"metallicFactor", 1.0},
-                   {"roughnessFactor", 1.0}};
+  Json pbr_json = {
+      {"baseColorFactor", {1.0, 1.0, 1.0, 1.0}}, {"metallicFactor", 1.0}, {"roughnessFactor", 1.0}};
   pbr_json["baseColorTexture"] = {{"index", add_image(pbr.base_color, true, "base_color")}};
   pbr_json["metallicRoughnessTexture"] = {
       {"index", add_image(pbr.metallic_roughness, false, "metallic_roughness")}};
@@ -328,8 +335,9 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   gltf["asset"] = {{"version", "2.0"},
                    {"generator", std::string("relume ") + RELUME_VERSION},
                    {"extras",
-                    {{"note", "fitted Lambert + GGX model as metallic-roughness; relume's Z-up "
-                              "frame is rotated to glTF's Y-up by the node"}}}};
+                    {{"note",
+                      "fitted Lambert + GGX model as metallic-roughness; relume's Z-up "
+                      "frame is rotated to glTF's Y-up by the node"}}}};
   gltf["scene"] = 0;
   Json scene = Json::object();
   scene["nodes"] = Json::array({0});
@@ -341,8 +349,7 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   node["rotation"] = Json::array({-0.70710678118654752, 0.0, 0.0, 0.70710678118654752});
   gltf["nodes"] = Json::array({node});
   Json primitive = Json::object();
-  primitive["attributes"] = {{"POSITION", 0}, {"NORMAL", 1}, {"TANGENT", 2},
-                             {"TEXCOORD_0", 3}};
+  primitive["attributes"] = {{"POSITION", 0}, {"NORMAL", 1}, {"TANGENT", 2}, {"TEXCOORD_0", 3}};
   primitive["indices"] = 4;
   primitive["material"] = 0;
   primitive["mode"] = 4;
@@ -366,8 +373,8 @@ void WriteGlb(const fs::path& path, const Bundle& bundle) {
   while (json_text.size() % 4) json_text.push_back(' ');
   const std::vector<uint8_t>& bin_data = bin.Data();
   const size_t total = 12 + 8 + json_text.size() + 8 + bin_data.size();
-  if (total > 0xFFFFFFFFull) Fail("{}: the model is too large for a .glb ({} bytes)",
-                                  path.string(), total);
+  if (total > 0xFFFFFFFFull)
+    Fail("{}: the model is too large for a .glb ({} bytes)", path.string(), total);
   BinWriter glb;
   glb.U32(0x46546C67);  // "glTF"
   glb.U32(2);

@@ -46,8 +46,6 @@ void RenderOptions::Check() const {
 
 namespace {
 
-constexpr glm::vec3 kLuminance(0.2126f, 0.7152f, 0.0722f);
-
 using Random = SampleSequence;
 
 // Blackman–Harris weight over a 1.5 px wide pixel filter (Cycles' default), d in pixels.
@@ -220,7 +218,7 @@ struct Renderer::Impl {
   template <typename RadianceFn>
   glm::vec3 ReflectedSamples(const SurfacePoint& s, const TexelFootprint& fp, bool shadows,
                              const RadianceFn& radiance) const {
-    const float f0 = glm::dot(s.material.specular_f0, kLuminance);
+    const float f0 = Luminance(s.material.specular_f0);
     if (f0 <= 1e-4f) return glm::vec3(0.0f);
     glm::vec3 sum(0.0f);
     float d_sum = 0.0f;
@@ -228,7 +226,7 @@ struct Renderer::Impl {
     int mask_texel = -1;
     ForEachSample(fp, [&](float bilinear, const glm::vec3& h_i, const Observation& sample, int t) {
       const glm::vec3 m = glm::max(sample.radiance, glm::vec3(0.0f));
-      const float d = glm::dot(m, kLuminance) / f0;
+      const float d = Luminance(m) / f0;
       const glm::vec3 l = Reflect(s.v, h_i);
       if (d <= 0 || glm::dot(l, s.n) <= 0) return;
       d_sum += bilinear * d;
@@ -273,8 +271,7 @@ struct Renderer::Impl {
   // Smooth, bright specular lobes (polished metal) reflect small bright parts of the scene
   // sharply and need many more light samples than rough dielectrics to converge: up to 8x.
   static int SpecularSampleCount(const Material& spec, int samples) {
-    const float strength =
-        std::clamp((glm::dot(spec.specular_f0, kLuminance) - 0.04f) / 0.5f, 0.0f, 1.0f);
+    const float strength = std::clamp((Luminance(spec.specular_f0) - 0.04f) / 0.5f, 0.0f, 1.0f);
     const float smoothness = std::clamp(1.0f - spec.alpha / 0.5f, 0.0f, 1.0f);
     return int(float(samples) * (1.0f + 7.0f * strength * smoothness));
   }
@@ -389,7 +386,7 @@ struct Renderer::Impl {
     }
     // Sampled specular: the map's luminance as the light's sampling density.
     const SurfacePoint spec = SpecularPoint(s, fp, o);
-    if (glm::dot(spec.material.specular_f0, kLuminance) <= 0) return diffuse;
+    if (Luminance(spec.material.specular_f0) <= 0) return diffuse;
     return diffuse + SampledSpecular(
                          spec, samples, seq, o,
                          [&](glm::vec2 r) {
@@ -462,8 +459,8 @@ struct Renderer::Impl {
   // normals for the specular one, chosen by their share of the reflectance; returns f cos / pdf.
   glm::vec3 SampleBounce(const SurfacePoint& s, SampleSequence* rng, const BrdfTerms& terms,
                          glm::vec3* l) const {
-    const float kd = glm::dot(s.material.diffuse_albedo, kLuminance);
-    const float ks = glm::dot(s.material.specular_f0, kLuminance);
+    const float kd = Luminance(s.material.diffuse_albedo);
+    const float ks = Luminance(s.material.specular_f0);
     const float p_spec = kd + ks > 0 ? std::clamp(ks / (kd + ks), 0.05f, 0.95f) : 0.5f;
     const float u1 = rng->Uniform(), u2 = rng->Uniform();
     *l = rng->Uniform() < p_spec

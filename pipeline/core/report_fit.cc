@@ -16,9 +16,8 @@ using report::Num;
 
 namespace {
 
-float Luminance(const Image& image, int x, int y) {
-  if (image.channels < 3) return image.At(x, y, 0);
-  return 0.2126f * image.At(x, y, 0) + 0.7152f * image.At(x, y, 1) + 0.0722f * image.At(x, y, 2);
+float LuminanceAt(const Image& image, int x, int y) {
+  return image.channels < 3 ? image.At(x, y, 0) : Luminance(image.Rgb(x, y));
 }
 
 struct MapView {
@@ -83,7 +82,7 @@ report::Section FitSection(const ReportContext& ctx, Json* json) {
         if (!surface(x, y)) continue;
         values.push_back(view.display == MapView::kNormal
                              ? map.At(x, y, std::min(2, map.channels - 1))
-                             : Luminance(map, x, y));
+                             : LuminanceAt(map, x, y));
       }
     }
     double lo = view.lo, hi = view.hi;

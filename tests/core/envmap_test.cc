@@ -40,8 +40,6 @@ Image TestMap(int w, int h) {
   return img;
 }
 
-float Luminance(const glm::vec3& c) { return glm::dot(c, glm::vec3(0.2126f, 0.7152f, 0.0722f)); }
-
 TEST(EnvironmentMap, MappingMatchesTheDatasetsConvention) {
   // u = 0.5 - atan2(y, x) / 2pi, v = 0.5 - asin(z) / pi.
   const auto uv = [](glm::vec3 d) { return EnvironmentMap::DirectionToUv(d); };
