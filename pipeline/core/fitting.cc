@@ -390,12 +390,13 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
                           : mesh_normal;
   std::vector<FitSample> samples;
   samples.reserve(count);
+  const float prior_diffuse_luminance = Luminance(prior.diffuse);
   for (size_t i = 0; i < count; ++i) {
     const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
     if (g.n_dot_l <= 0.02f || g.n_dot_v <= 0.02f) continue;
     const float luminance = Luminance(obs[i].radiance);
     const float irradiance = float(flash_intensity * g.n_dot_l / g.r2);
-    const float diffuse = irradiance * Luminance(prior.diffuse) / float(kPi);
+    const float diffuse = irradiance * prior_diffuse_luminance / float(kPi);
     // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
     // the diffuse samples while still letting them set F0 and alpha.
     const float noise = options.noise_floor + options.noise_relative * luminance +
