@@ -20,6 +20,9 @@ void RenderFlags::Declare(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--pixel-samples", options.pixel_samples, "Camera rays per pixel")
       ->capture_default_str();
+  app.add_option("--pixel-filter-radius", options.pixel_filter_radius,
+                 "Radius (px) of the Blackman-Harris pixel filter the camera rays are drawn from")
+      ->capture_default_str();
   app.add_option("--env-samples", options.environment_samples,
                  "Light samples per pixel for environment and area lights")
       ->capture_default_str();
@@ -58,6 +61,7 @@ Json RenderFlags::ToJson() const {
   const RenderOptions o = Resolve();
   return {{"method", method},
           {"pixel_samples", o.pixel_samples},
+          {"pixel_filter_radius", o.pixel_filter_radius},
           {"env_samples", o.environment_samples},
           {"irradiance_samples", o.irradiance_samples},
           {"ibr_exponent", o.ibr_exponent},

@@ -13,6 +13,7 @@
 
 #include "relume/error.h"
 #include "relume/irradiance_cache.h"
+#include "relume/pixel_filter.h"
 #include "relume/sampling.h"
 #include "relume/separation.h"
 #include "relume/visibility_mask.h"
@@ -31,6 +32,9 @@ const char* RenderMethodName(RenderMethod method) {
 
 void RenderOptions::Check() const {
   if (pixel_samples < 1 || pixel_samples > 256) Fail("--pixel-samples must be in [1, 256]");
+  if (!(pixel_filter_radius > 0.0f && pixel_filter_radius <= 4.0f)) {
+    Fail("--pixel-filter-radius must be in (0, 4] px");
+  }
   if (irradiance_samples < 1 || irradiance_samples > 65536) {
     Fail("--irradiance-samples must be in [1, 65536]");
   }
@@ -47,19 +51,6 @@ void RenderOptions::Check() const {
 namespace {
 
 using Random = SampleSequence;
-
-// Blackman–Harris weight over a 1.5 px wide pixel filter (Cycles' default), d in pixels.
-float PixelFilterWeight(float dx, float dy) {
-  auto bh = [](float d) {
-    const float width = 1.5f;
-    const float x = std::abs(d) / width + 0.5f;  // 0..1 across the filter
-    if (x <= 0.0f || x >= 1.0f) return 0.0f;
-    const float a = 2.0f * float(kPi) * x;
-    return 0.35875f - 0.48829f * std::cos(a) + 0.14128f * std::cos(2 * a) -
-           0.01168f * std::cos(3 * a);
-  };
-  return bh(dx) * bh(dy);
-}
 
 glm::vec3 Reflect(const glm::vec3& v, const glm::vec3& h) { return 2.0f * glm::dot(v, h) * h - v; }
 
@@ -547,6 +538,7 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   const int width = view.intrinsics.width, height = view.intrinsics.height;
   Image image(width, height, 4);
   const int grid = std::max(1, int(std::lround(std::sqrt(double(o.pixel_samples)))));
+  const PixelFilter filter(o.pixel_filter_radius);
   const glm::vec3 origin(view.Center());
   const bool cached = light.type == LightType::kEnvironment || light.type == LightType::kArea;
   RenderOptions fitted = o;
@@ -569,22 +561,21 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
         Random rng(o.seed, uint64_t(y) * width + x);
         LightSamplers seq(&rng);
         glm::vec3 color(0.0f);
-        float alpha = 0, total = 0;
-        // Stratified sub-pixel positions over the filter's 1.5 px footprint.
+        float alpha = 0;
+        // Stratified sub-pixel positions, drawn from the pixel filter (each ray weighs alike).
         for (int sy = 0; sy < grid; ++sy) {
           for (int sx = 0; sx < grid; ++sx) {
-            const float dx = ((sx + rng.Uniform()) / grid - 0.5f) * 1.5f;
-            const float dy = ((sy + rng.Uniform()) / grid - 0.5f) * 1.5f;
-            const float w = grid == 1 ? 1.0f : PixelFilterWeight(dx, dy);
+            const float dx = filter.Offset((sx + rng.Uniform()) / grid);
+            const float dy = filter.Offset((sy + rng.Uniform()) / grid);
             const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
             float a;
-            color += w * impl_->Trace(origin, dir, frame, &seq, &rng, &a);
-            alpha += w * a;
-            total += w;
+            color += impl_->Trace(origin, dir, frame, &seq, &rng, &a);
+            alpha += a;
           }
         }
-        image.SetRgb(x, y, color / total);
-        image.At(x, y, 3) = alpha / total;
+        const float pixel_rays = float(grid * grid);
+        image.SetRgb(x, y, color / pixel_rays);
+        image.At(x, y, 3) = alpha / pixel_rays;
       }
     }
     rays += ThreadRayCount() - rays_before;

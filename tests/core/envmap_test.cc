@@ -17,6 +17,8 @@
 #include "relume/error.h"
 #include "relume/image.h"
 #include "relume/metrics.h"
+#include "relume/pixel_filter.h"
+#include "relume/render.h"
 #include "test_paths.h"
 
 namespace relume {
@@ -267,12 +269,6 @@ fs::path FindEvalDir() {
   return {};
 }
 
-// Cycles' default pixel filter: Blackman–Harris over 1.5 px, separable in x and y.
-double BlackmanHarris(double x, double width) {
-  const double t = 2.0 * kPi * (x / width + 0.5);
-  return 0.35875 - 0.48829 * std::cos(t) + 0.14128 * std::cos(2 * t) - 0.01168 * std::cos(3 * t);
-}
-
 TEST(EnvironmentMap, ReproducesTheTruthRenderBackground) {
   const fs::path dir = FindEvalDir();
   if (dir.empty()) GTEST_SKIP() << "no eval view with an environment render";
@@ -310,14 +306,11 @@ TEST(EnvironmentMap, ReproducesTheTruthRenderBackground) {
   }
   ASSERT_GT(object_pixels, 1000u);
 
-  // Render the background: 6x6 filter-weighted subpixel rays over Cycles' 1.5 px footprint.
+  // Render the background: 6x6 subpixel rays drawn from the renderer's pixel filter.
   constexpr int kSub = 6;
-  constexpr double kFilterWidth = 1.5;
-  double offsets[kSub], weights[kSub];
-  for (int i = 0; i < kSub; ++i) {
-    offsets[i] = kFilterWidth * ((i + 0.5) / kSub - 0.5);
-    weights[i] = BlackmanHarris(offsets[i], kFilterWidth);
-  }
+  const PixelFilter filter(RenderOptions().pixel_filter_radius);
+  double offsets[kSub];
+  for (int i = 0; i < kSub; ++i) offsets[i] = filter.Offset((i + 0.5f) / kSub);
   for (const char* light : {"studio", "courtyard", "interior"}) {
     const fs::path map = dir / (std::string(light) + ".exr");
     const fs::path render = dir / ("view0_" + std::string(light) + ".exr");
@@ -328,17 +321,14 @@ TEST(EnvironmentMap, ReproducesTheTruthRenderBackground) {
     tbb::parallel_for(0, h, [&](int y) {
       for (int x = 0; x < w; ++x) {
         glm::dvec3 sum(0.0);
-        double weight_sum = 0.0;
         for (int j = 0; j < kSub; ++j) {
           for (int i = 0; i < kSub; ++i) {
             const double px = x + 0.5 + offsets[i], py = y + 0.5 + offsets[j];
             const glm::dvec3 cam((px - cx) / fx, (py - cy) / fy, 1.0);
-            const double wt = weights[i] * weights[j];
-            sum += wt * glm::dvec3(env.Lookup(glm::vec3(rt * cam)));
-            weight_sum += wt;
+            sum += glm::dvec3(env.Lookup(glm::vec3(rt * cam)));
           }
         }
-        rendered.SetRgb(x, y, glm::vec3(sum / weight_sum));
+        rendered.SetRgb(x, y, glm::vec3(sum / double(kSub * kSub)));
       }
     });
     const ImageMetrics m = CompareImages(rendered, truth, mask);

@@ -8,6 +8,7 @@
 #include "relume/brdf.h"
 #include "relume/envmap.h"
 #include "relume/error.h"
+#include "relume/pixel_filter.h"
 #include "relume/separation.h"
 #include "wall_bounce.h"
 
@@ -386,6 +387,49 @@ TEST(Render, IbrLightsTheFittedLobeWithThePhotosReflectanceUnderAnEnvironment) {
   EXPECT_LT(reflected.y, 0.2 * expected);
 }
 
+// A straight edge's coverage: a pixel's alpha is the share of its filter's window on the object
+// side, the window's CDF at the edge's offset from the pixel centre (0 and 1 beyond the radius).
+TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
+  Bundle bundle;
+  // A 2 m square ending at x = 0.3 / 400 m: the edge at image column 32.3 (fx 400, 1 m away).
+  AddQuad(&bundle.mesh, glm::vec3(0.3f / 400.0f - 1.0f, 0.0f, 0.0f), 1.0f, {0.0f, 0.0f},
+          {0.8f, 0.8f});
+  const Bundle plane = PlaneBundle(false);
+  bundle.mesh.ComputeNormals();
+  bundle.cameras = plane.cameras;
+  bundle.flash = plane.flash;
+  bundle.atlas = RasterizeAtlas(bundle.mesh, 64);
+  bundle.maps = plane.maps;
+  bundle.ibr_samples.offsets.assign(bundle.atlas.Count() + 1, 0);
+  const Renderer renderer(bundle);
+  Light point;
+  point.type = LightType::kPoint;
+  point.position = {0.0, 0.0, 2.0};
+  point.intensity = 1.0;
+  RenderOptions o = Options(RenderMethod::kFitted);
+  o.pixel_samples = 256;
+  o.bounces = 0;
+  const Image image = renderer.Render(DownCamera(), point, o);
+  const PixelFilter filter(o.pixel_filter_radius);
+  for (int x = 29; x <= 35; ++x) {
+    double alpha = 0.0;
+    for (int y = 8; y < 56; ++y) alpha += image.At(x, y, 3) / 48.0;
+    // The object covers sample positions below 32.3: offsets below 32.3 - (x + 0.5).
+    const double d = 32.3 - (x + 0.5);
+    double expected = 0.0;
+    if (d >= filter.Radius()) {
+      expected = 1.0;
+    } else if (d > -filter.Radius()) {
+      constexpr int kSteps = 4000;
+      const double step = (d + filter.Radius()) / kSteps;
+      for (int i = 0; i < kSteps; ++i) {
+        expected += filter.Weight(float(-filter.Radius() + (i + 0.5) * step)) * step;
+      }
+    }
+    EXPECT_NEAR(alpha, expected, 0.01) << "column " << x;
+  }
+}
+
 TEST(Render, RejectsBadOptions) {
   const Bundle bundle = PlaneBundle(false);
   const Renderer renderer(bundle);
@@ -400,6 +444,9 @@ TEST(Render, RejectsBadOptions) {
   EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
   o = Options(RenderMethod::kFitted);
   o.bounces = -1;
+  EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
+  o = Options(RenderMethod::kFitted);
+  o.pixel_filter_radius = 0.0f;
   EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
   EXPECT_THROW(ParseRenderMethod("raytrace"), Error);
   EXPECT_EQ(ParseRenderMethod("ibr"), RenderMethod::kIbr);
