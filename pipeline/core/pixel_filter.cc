@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 
 #include "relume/brdf.h"
 #include "relume/error.h"
@@ -11,36 +10,46 @@ namespace relume {
 
 namespace {
 
-// The four-term Blackman–Harris window over [-radius, radius], 1 at the centre.
+// The four-term Blackman–Harris window's coefficients.
+constexpr double kA0 = 0.35875, kA1 = 0.48829, kA2 = 0.14128, kA3 = 0.01168;
+
+// The window's phase at offset d: 0 at -radius, 2 pi at +radius.
+double Phase(double d, double radius) { return kPi * (d / radius + 1.0); }
+
+// The window over [-radius, radius], 1 at the centre.
 double BlackmanHarris(double d, double radius) {
   if (std::abs(d) >= radius) return 0.0;
-  const double t = 2.0 * kPi * (d / (2.0 * radius) + 0.5);
-  return 0.35875 - 0.48829 * std::cos(t) + 0.14128 * std::cos(2 * t) - 0.01168 * std::cos(3 * t);
+  const double t = Phase(d, radius);
+  return kA0 - kA1 * std::cos(t) + kA2 * std::cos(2 * t) - kA3 * std::cos(3 * t);
 }
 
 }  // namespace
 
 PixelFilter::PixelFilter(float radius) : radius_(radius) {
-  if (!(radius > 0.0f && radius <= 4.0f)) {
-    Fail("pixel filter radius {} px is not in (0, 4]", radius);
+  if (!(radius > 0.0f && radius <= kMaxRadius)) {
+    Fail("pixel filter radius {} px is not in (0, {}]", radius, kMaxRadius);
   }
-  // The CDF on a fine grid by the trapezoid rule, then inverted at kTableSize + 1 quantiles.
-  constexpr int kGrid = 8192;
-  std::vector<double> cdf(kGrid + 1, 0.0);
-  const double step = 2.0 * radius_ / kGrid;
-  for (int i = 1; i <= kGrid; ++i) {
-    const double a = -radius_ + (i - 1) * step, b = a + step;
-    cdf[i] = cdf[i - 1] + 0.5 * step * (BlackmanHarris(a, radius_) + BlackmanHarris(b, radius_));
-  }
-  for (double& c : cdf) c /= cdf.back();
-  int i = 0;
-  for (int k = 0; k <= kTableSize; ++k) {
+  // The CDF is monotone and known in closed form: each quantile's offset by bisection.
+  inverse_cdf_.front() = -radius_;
+  inverse_cdf_.back() = radius_;
+  for (int k = 1; k < kTableSize; ++k) {
     const double q = double(k) / kTableSize;
-    while (i < kGrid - 1 && cdf[i + 1] < q) ++i;
-    const double span = cdf[i + 1] - cdf[i];
-    const double f = span > 0.0 ? std::clamp((q - cdf[i]) / span, 0.0, 1.0) : 0.0;
-    inverse_cdf_[k] = float(-radius_ + (i + f) * step);
+    double lo = -radius_, hi = radius_;
+    for (int iteration = 0; iteration < 48; ++iteration) {
+      const double mid = 0.5 * (lo + hi);
+      (Cdf(mid) < q ? lo : hi) = mid;
+    }
+    inverse_cdf_[size_t(k)] = float(0.5 * (lo + hi));
   }
+}
+
+double PixelFilter::Cdf(double d) const {
+  if (d <= -radius_) return 0.0;
+  if (d >= radius_) return 1.0;
+  // The window's integral in its phase t (dd = radius / pi dt), over its whole, 2 pi kA0.
+  const double t = Phase(d, radius_);
+  return (kA0 * t - kA1 * std::sin(t) + kA2 * std::sin(2 * t) / 2 - kA3 * std::sin(3 * t) / 3) /
+         (2 * kPi * kA0);
 }
 
 float PixelFilter::Offset(float u) const {
@@ -51,8 +60,8 @@ float PixelFilter::Offset(float u) const {
 }
 
 float PixelFilter::Weight(float d) const {
-  // The window's integral over [-r, r] is 0.35875 * 2r (the cosines span whole periods).
-  return float(BlackmanHarris(d, radius_) / (0.35875 * 2.0 * radius_));
+  // The window's integral over [-r, r] is kA0 * 2r (the cosines span whole periods).
+  return float(BlackmanHarris(d, radius_) / (kA0 * 2.0 * radius_));
 }
 
 }  // namespace relume

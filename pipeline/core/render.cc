@@ -32,8 +32,8 @@ const char* RenderMethodName(RenderMethod method) {
 
 void RenderOptions::Check() const {
   if (pixel_samples < 1 || pixel_samples > 256) Fail("--pixel-samples must be in [1, 256]");
-  if (!(pixel_filter_radius > 0.0f && pixel_filter_radius <= 4.0f)) {
-    Fail("--pixel-filter-radius must be in (0, 4] px");
+  if (!(pixel_filter_radius > 0.0f && pixel_filter_radius <= PixelFilter::kMaxRadius)) {
+    Fail("--pixel-filter-radius must be in (0, {}] px", PixelFilter::kMaxRadius);
   }
   if (irradiance_samples < 1 || irradiance_samples > 65536) {
     Fail("--irradiance-samples must be in [1, 65536]");

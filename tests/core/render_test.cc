@@ -416,17 +416,7 @@ TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
     for (int y = 8; y < 56; ++y) alpha += image.At(x, y, 3) / 48.0;
     // The object covers sample positions below 32.3: offsets below 32.3 - (x + 0.5).
     const double d = 32.3 - (x + 0.5);
-    double expected = 0.0;
-    if (d >= filter.Radius()) {
-      expected = 1.0;
-    } else if (d > -filter.Radius()) {
-      constexpr int kSteps = 4000;
-      const double step = (d + filter.Radius()) / kSteps;
-      for (int i = 0; i < kSteps; ++i) {
-        expected += filter.Weight(float(-filter.Radius() + (i + 0.5) * step)) * step;
-      }
-    }
-    EXPECT_NEAR(alpha, expected, 0.01) << "column " << x;
+    EXPECT_NEAR(alpha, filter.Cdf(d), 0.01) << "column " << x;
   }
 }
 
