@@ -34,6 +34,13 @@ TexelAtlas RasterizeAtlas(const Mesh& mesh, int resolution);
 // texels side by side in the atlas.
 float TexelSpacing(const TexelAtlas& atlas);
 
+// Whether texel k, `atlas_distance` texels from texel t in the atlas, lies on the same stretch
+// of surface as t: at most twice as far in 3D as in the atlas (plus a texel; `spacing`:
+// TexelSpacing) and facing within 60 degrees of it. The atlas packs charts from elsewhere on
+// the object, and the far side of a thin part, a few texels away.
+bool SameStretchOfSurface(const TexelAtlas& atlas, size_t t, size_t k, float atlas_distance,
+                          float spacing);
+
 // Texel coordinates (continuous, centres at +0.5) of a UV; v = 1 is row 0.
 inline glm::vec2 UvToTexel(const glm::vec2& uv, int resolution) {
   return {uv.x * resolution, (1.0f - uv.y) * resolution};

@@ -14,10 +14,8 @@ float MaxAbs(const glm::vec3& v) { return std::max({std::abs(v.x), std::abs(v.y)
 
 // The texels `fn(k)` visits: those of the atlas within `radius` texels of texel t, every
 // (radius / 16)-th in each direction, so that a wide window costs what a 33 x 33 one does.
-// With a `spacing` (TexelSpacing), only those on the same stretch of surface as t: at most
-// twice as far in 3D as in the atlas (plus a texel) and facing within 60 degrees of it. The
-// atlas packs charts from elsewhere on the object, and the far side of a thin part, a few
-// texels away.
+// With a `spacing` (TexelSpacing), only those on the same stretch of surface as t
+// (SameStretchOfSurface).
 template <typename Fn>
 void ForEachNeighbour(const TexelAtlas& atlas, size_t t, int radius, float spacing, const Fn& fn) {
   const int res = atlas.resolution, stride = std::max(1, radius / 16);
@@ -28,12 +26,9 @@ void ForEachNeighbour(const TexelAtlas& atlas, size_t t, int radius, float spaci
     for (int x = cx - radius; x <= cx + radius; x += stride) {
       const int k = x < 0 || x >= res ? -1 : atlas.Lookup(x, y);
       if (k < 0) continue;
-      if (spacing > 0) {
-        const float reach = spacing * (1.0f + 2.0f * std::hypot(float(x - cx), float(y - cy)));
-        if (glm::distance(atlas.positions[size_t(k)], atlas.positions[t]) > reach ||
-            glm::dot(atlas.normals[size_t(k)], atlas.normals[t]) < 0.5f) {
-          continue;
-        }
+      if (spacing > 0 && !SameStretchOfSurface(atlas, t, size_t(k),
+                                               std::hypot(float(x - cx), float(y - cy)), spacing)) {
+        continue;
       }
       fn(size_t(k));
     }

@@ -7,6 +7,7 @@
 #include <spdlog/fmt/ranges.h>
 #include <tbb/parallel_for.h>
 
+#include "relume/albedo_deblur.h"
 #include "relume/error.h"
 #include "relume/fitting.h"
 #include "relume/mesh_distance.h"
@@ -81,26 +82,6 @@ glm::vec3 BlockMean(const TexelAtlas& atlas, const Image& map, int x, int y) {
     }
   }
   return sum / float(std::max(count, 1));
-}
-
-// The median size of a photo's pixel on the surface, in texels: the distance over the focal
-// length, stretched by the foreshortening (the square root: one axis of two).
-double PhotoPixelInTexels(const Bundle& bundle, float texel_spacing) {
-  const TexelAtlas& atlas = bundle.atlas;
-  std::vector<double> sizes;
-  for (size_t t = 0; t < atlas.Count(); t += 97) {
-    const Observation* obs = bundle.ibr_samples.Begin(t);
-    for (size_t i = 0; i < bundle.ibr_samples.CountAt(t); ++i) {
-      if (obs[i].photo >= bundle.cameras.cameras.size()) continue;
-      const Camera& camera = bundle.cameras.cameras[obs[i].photo];
-      const glm::dvec3 to_camera = camera.Center() - glm::dvec3(atlas.positions[t]);
-      const double distance = glm::length(to_camera);
-      const double n_dot_v =
-          std::max(0.1, glm::dot(glm::dvec3(atlas.normals[t]), to_camera) / distance);
-      sizes.push_back(distance / camera.intrinsics.fx / std::sqrt(n_dot_v));
-    }
-  }
-  return sizes.empty() || !(texel_spacing > 0) ? 0.0 : Median(std::move(sizes)) / texel_spacing;
 }
 
 // A truth map (any size) resampled at the atlas texels' places in the truth into `target`.
@@ -258,7 +239,7 @@ Json CompareWithTruthMaps(const Bundle& bundle, const std::filesystem::path& tru
   out["diffuse_albedo_psnr_3x3"] = psnr(squared_block);
   // The truth against its own 3 x 3 means: what a map that resolves no finer would score.
   out["truth_albedo_3x3_psnr"] = psnr(squared_detail);
-  out["photo_pixel_texels"] = PhotoPixelInTexels(bundle, TexelSpacing(atlas));
+  out["photo_pixel_texels"] = PhotoPixelInTexels(atlas, bundle.ibr_samples, bundle.cameras);
   out["metal_texels"] = all.metal_f0.size();
   out["dielectric_texels"] = all.dielectric_f0.size();
   // Whether the confidence map says where the fit can be trusted: the same errors over the

@@ -222,4 +222,11 @@ float TexelSpacing(const TexelAtlas& atlas) {
   return spacing.empty() ? 0.0f : float(Median(std::move(spacing)));
 }
 
+bool SameStretchOfSurface(const TexelAtlas& atlas, size_t t, size_t k, float atlas_distance,
+                          float spacing) {
+  const float reach = spacing * (1.0f + 2.0f * atlas_distance);
+  return glm::distance(atlas.positions[k], atlas.positions[t]) <= reach &&
+         glm::dot(atlas.normals[k], atlas.normals[t]) >= 0.5f;
+}
+
 }  // namespace relume

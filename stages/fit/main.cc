@@ -2,6 +2,9 @@
 // with an error and a confidence map. Writes WS/fit/maps/*.exr.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
+#include "relume/albedo_deblur.h"
 #include "relume/fitting.h"
 #include "relume/interreflection.h"
 #include "relume/json_io.h"
@@ -27,6 +30,10 @@ int main(int argc, char** argv) {
   relume::FitOptions options;
   bool force = false, no_smith = false, no_metal = false;
   int interreflection_rays = 16;
+  // A camera's point-spread function, the Blackman-Harris pixel filter of the synthetic shoots
+  // (0.29 px) with their textures' bilinear lookups about as wide again, or a real camera's lens
+  // and demosaicing.
+  float albedo_psf = 0.5f;
   std::string normals = "auto";
   return relume::StageMain(
       "fit", argc, argv,
@@ -98,6 +105,12 @@ int main(int argc, char** argv) {
         app.add_option("--metal-max-diffuse", options.metal_max_diffuse,
                        "Metal hypothesis: tried where the fitted diffuse albedo stays below this")
             ->capture_default_str();
+        app.add_option("--albedo-deblur", albedo_psf,
+                       "The photos' blur (point-spread standard deviation, in photo pixels) "
+                       "taken back out of the diffuse albedo map, whose renders blur it again "
+                       "(0: keep the map as the photos saw it)")
+            ->check(CLI::Range(0.0, 2.0))
+            ->capture_default_str();
         app.add_option("--fill-neighbours", options.fill_neighbours,
                        "Texels without data take the median material of this many nearest "
                        "fitted texels (0: they keep the prior, black where no photo saw them)")
@@ -135,7 +148,8 @@ int main(int argc, char** argv) {
             {"metal_hypothesis", options.metal_hypothesis},
             {"metal_f0", options.metal_f0},
             {"metal_max_diffuse", options.metal_max_diffuse},
-            {"fill_neighbours", options.fill_neighbours}};
+            {"fill_neighbours", options.fill_neighbours},
+            {"albedo_deblur", albedo_psf}};
         relume::StageRun run(ws, "fit", params, {ws / "separate", ws / "mesh", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("fit is up to date; skipping (use --force to rerun)");
@@ -158,7 +172,7 @@ int main(int argc, char** argv) {
               diffuse, interreflection_rays);
         }
         relume::FitSummary summary;
-        const relume::MaterialMaps maps =
+        relume::MaterialMaps maps =
             relume::FitMaterials(atlas, samples, photos, flash.intensity, diffuse, options,
                                  &summary, interreflection_rays > 0 ? &indirect : nullptr);
         spdlog::info(
@@ -170,6 +184,16 @@ int main(int argc, char** argv) {
               "{} texels without data took the material of their {} nearest fitted "
               "texels (confidence 0)",
               summary.filled, options.fill_neighbours);
+        }
+        if (albedo_psf > 0) {
+          const double pixel = relume::PhotoPixelInTexels(atlas, samples, cameras);
+          // Beyond 4 texels the atlas is far finer than the photos: nothing sharp to restore.
+          const float sigma = std::min(4.0f, float(albedo_psf * pixel));
+          relume::DeblurAlbedo(atlas, sigma, &maps.diffuse_albedo);
+          spdlog::info(
+              "diffuse albedo deblurred: the photos' blur of {:.2f} px is {:.2f} texels (a photo "
+              "pixel spans {:.2f})",
+              albedo_psf, sigma, pixel);
         }
         const relume::fs::path maps_dir = run.Output() / "maps";
         relume::fs::create_directories(maps_dir);

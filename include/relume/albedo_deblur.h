@@ -1,0 +1,26 @@
+// The diffuse albedo a fit recovers is the surface seen through the photos: every sample is a
+// photo pixel, which integrates the surface over the camera's point-spread function (pixel
+// filter, lens, demosaicing). A render of the map applies its own pixel filter on top, so edges
+// between paints come out blurred twice. Deblurring takes the photos' blur back out.
+#pragma once
+
+#include "relume/camera.h"
+#include "relume/image.h"
+#include "relume/texel_samples.h"
+
+namespace relume {
+
+// The median size of a photo's pixel on the surface, in texels, over the samples: the distance
+// over the focal length, stretched by the foreshortening (the square root: one axis of two).
+// 0 where there are no samples.
+double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
+                          const CameraSet& cameras);
+
+// Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
+// to second order: rho + (rho - G * rho), since G * rho = rho + sigma^2 / 2 Laplacian(rho) +
+// O(sigma^4). The Gaussian reaches only texels on the same stretch of surface (the atlas packs
+// other charts alongside), renormalised where a chart's edge cuts it off; values are clamped
+// to [0, 1]. sigma 0 leaves the map as it is.
+void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo);
+
+}  // namespace relume

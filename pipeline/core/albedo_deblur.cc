@@ -1,0 +1,67 @@
+#include "relume/albedo_deblur.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <tbb/parallel_for.h>
+
+#include "relume/error.h"
+#include "relume/statistics.h"
+
+namespace relume {
+
+double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
+                          const CameraSet& cameras) {
+  const float spacing = TexelSpacing(atlas);
+  std::vector<double> sizes;
+  // Every 97th texel: the median is settled long before, and the atlas holds millions.
+  for (size_t t = 0; t < atlas.Count() && t < samples.TexelCount(); t += 97) {
+    const Observation* obs = samples.Begin(t);
+    for (size_t i = 0; i < samples.CountAt(t); ++i) {
+      if (obs[i].photo >= cameras.cameras.size()) continue;
+      const Camera& camera = cameras.cameras[obs[i].photo];
+      const glm::dvec3 to_camera = camera.Center() - glm::dvec3(atlas.positions[t]);
+      const double distance = glm::length(to_camera);
+      const double n_dot_v =
+          std::max(0.1, glm::dot(glm::dvec3(atlas.normals[t]), to_camera) / distance);
+      sizes.push_back(distance / camera.intrinsics.fx / std::sqrt(n_dot_v));
+    }
+  }
+  return sizes.empty() || !(spacing > 0) ? 0.0 : Median(std::move(sizes)) / spacing;
+}
+
+void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
+  if (!(sigma >= 0.0f && sigma <= 8.0f))
+    Fail("albedo deblur: width {} texels not in [0, 8]", sigma);
+  if (sigma == 0.0f || atlas.Count() == 0) return;
+  const int res = atlas.resolution;
+  if (albedo->width != res || albedo->height != res || albedo->channels < 3) {
+    Fail("albedo deblur: a {}x{} map for a {} atlas", albedo->width, albedo->height, res);
+  }
+  const float spacing = TexelSpacing(atlas);
+  const int radius = std::max(1, int(std::ceil(2.5f * sigma)));
+  const Image blurred_from = *albedo;
+  tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int cx = int(texel % res), cy = int(texel / res);
+    glm::vec3 sum(0.0f);
+    float weight_sum = 0.0f;
+    for (int dy = -radius; dy <= radius; ++dy) {
+      for (int dx = -radius; dx <= radius; ++dx) {
+        const int k = atlas.Lookup(cx + dx, cy + dy);
+        if (k < 0) continue;
+        if (!SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)), spacing)) {
+          continue;
+        }
+        const float w = std::exp(-float(dx * dx + dy * dy) / (2.0f * sigma * sigma));
+        sum += w * blurred_from.Rgb(cx + dx, cy + dy);
+        weight_sum += w;
+      }
+    }
+    const glm::vec3 rho = blurred_from.Rgb(cx, cy);
+    albedo->SetRgb(cx, cy, glm::clamp(2.0f * rho - sum / weight_sum, 0.0f, 1.0f));
+  });
+}
+
+}  // namespace relume

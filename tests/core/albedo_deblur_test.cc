@@ -1,0 +1,124 @@
+// Deblurring the diffuse albedo: a blurred edge between two paints comes back sharper, flat
+// paint stays as it is, and no chart borrows from another packed beside it in the atlas.
+#include "relume/albedo_deblur.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "relume/error.h"
+
+namespace relume {
+namespace {
+
+constexpr int kRes = 64;
+
+// `count` 2 cm squares facing +z, 50 cm apart along z, side by side in the atlas (square i
+// fills the i-th vertical strip), so that neighbouring strips are atlas neighbours only.
+Mesh SquaresSideBySide(int count) {
+  Mesh mesh;
+  const float h = 0.01f;
+  for (int i = 0; i < count; ++i) {
+    const uint32_t base = uint32_t(mesh.positions.size());
+    const float u0 = float(i) / float(count), u1 = float(i + 1) / float(count);
+    const glm::vec2 corners[4] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
+    const glm::vec2 uvs[4] = {{u0, 0}, {u1, 0}, {u1, 1}, {u0, 1}};
+    for (const glm::vec2& p : corners) mesh.positions.push_back({p.x, p.y, 0.5f * float(i)});
+    for (const glm::uvec3& f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
+      mesh.faces.push_back(f + base);
+      for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uvs[f[k]]);
+    }
+  }
+  mesh.ComputeNormals();
+  return mesh;
+}
+
+// A standard normal's CDF.
+double Phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+TEST(AlbedoDeblur, SharpensABlurredEdgeAndLeavesFlatPaint) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(1), kRes);
+  const double edge = 32.0, sigma = 1.0;
+  const glm::vec3 dark(0.1f, 0.2f, 0.1f), light(0.7f, 0.5f, 0.3f);
+  Image albedo(kRes, kRes, 3, 0.0f);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % kRes), y = int(texel / kRes);
+    // The edge as the photos saw it: the paints' step through a Gaussian of sigma texels.
+    const float share = float(Phi((x + 0.5 - edge) / sigma));
+    albedo.SetRgb(x, y, dark + share * (light - dark));
+  }
+  Image deblurred = albedo;
+  DeblurAlbedo(atlas, float(sigma), &deblurred);
+  double before = 0.0, after = 0.0;
+  for (int y = 8; y < 56; ++y) {
+    for (int x = 8; x < 56; ++x) {
+      const glm::vec3 step = x + 0.5 < edge ? dark : light;
+      if (std::abs(x + 0.5 - edge) > 6) {  // flat paint, the kernel's reach away from the edge
+        EXPECT_NEAR(deblurred.At(x, y, 0), step.x, 1e-4f) << x;
+        continue;
+      }
+      before += std::pow(albedo.At(x, y, 0) - step.x, 2);
+      after += std::pow(deblurred.At(x, y, 0) - step.x, 2);
+    }
+  }
+  // The squared error to the paints' step, as PSNR counts it.
+  EXPECT_LT(after, 0.75 * before) << after / before;  // 0.66: one step of the series
+}
+
+TEST(AlbedoDeblur, KeepsToItsOwnChart) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(2), kRes);
+  const glm::vec3 red(0.8f, 0.1f, 0.1f), blue(0.1f, 0.1f, 0.8f);
+  Image albedo(kRes, kRes, 3, 0.0f);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    albedo.SetRgb(int(texel % kRes), int(texel / kRes), atlas.positions[t].z < 0.25f ? red : blue);
+  }
+  Image deblurred = albedo;
+  DeblurAlbedo(atlas, 1.5f, &deblurred);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const glm::vec3 expected = atlas.positions[t].z < 0.25f ? red : blue;
+    const glm::vec3 got = deblurred.Rgb(int(texel % kRes), int(texel / kRes));
+    EXPECT_NEAR(glm::distance(got, expected), 0.0f, 1e-5f) << texel;
+  }
+}
+
+TEST(AlbedoDeblur, ZeroWidthIsANoOpAndBadInputIsRefused) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(1), kRes);
+  Image albedo(kRes, kRes, 3, 0.3f);
+  albedo.SetRgb(10, 10, glm::vec3(0.9f));
+  Image same = albedo;
+  DeblurAlbedo(atlas, 0.0f, &same);
+  EXPECT_EQ(same.pixels, albedo.pixels);
+  EXPECT_THROW(DeblurAlbedo(atlas, -1.0f, &same), Error);
+  EXPECT_THROW(DeblurAlbedo(atlas, std::nanf(""), &same), Error);
+  Image small(kRes / 2, kRes / 2, 3, 0.3f);
+  EXPECT_THROW(DeblurAlbedo(atlas, 1.0f, &small), Error);
+}
+
+// A camera 1 m in front of a 2 cm square, looking at it head on with fx 500: a pixel spans
+// 2 mm of it, and a texel of the 64-texel atlas 0.3125 mm.
+TEST(AlbedoDeblur, PhotoPixelInTexelsFromTheSamplesCameras) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(1), kRes);
+  CameraSet cameras;
+  Camera camera;
+  camera.intrinsics.width = camera.intrinsics.height = 100;
+  camera.intrinsics.fx = camera.intrinsics.fy = 500;
+  camera.intrinsics.cx = camera.intrinsics.cy = 50;
+  camera.R = glm::dmat3(1.0);
+  camera.R[1][1] = -1;
+  camera.R[2][2] = -1;
+  camera.t = -camera.R * glm::dvec3(0, 0, 1);
+  cameras.cameras = {camera};
+  SampleStack samples;
+  samples.offsets.resize(atlas.Count() + 1);
+  for (size_t t = 0; t <= atlas.Count(); ++t) samples.offsets[t] = t;
+  samples.obs.resize(atlas.Count());
+  const double expected = (1.0 / 500.0) / TexelSpacing(atlas);
+  EXPECT_NEAR(PhotoPixelInTexels(atlas, samples, cameras), expected, 0.02 * expected);
+  EXPECT_EQ(PhotoPixelInTexels(atlas, SampleStack{{0}, {}}, cameras), 0.0);
+}
+
+}  // namespace
+}  // namespace relume
