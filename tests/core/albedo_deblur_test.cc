@@ -101,15 +101,11 @@ TEST(AlbedoDeblur, ZeroWidthIsANoOpAndBadInputIsRefused) {
 // 2 mm of it, and a texel of the 64-texel atlas 0.3125 mm.
 TEST(AlbedoDeblur, PhotoPixelInTexelsFromTheSamplesCameras) {
   const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(1), kRes);
-  CameraSet cameras;
   Camera camera;
-  camera.intrinsics.width = camera.intrinsics.height = 100;
-  camera.intrinsics.fx = camera.intrinsics.fy = 500;
-  camera.intrinsics.cx = camera.intrinsics.cy = 50;
-  camera.R = glm::dmat3(1.0);
-  camera.R[1][1] = -1;
-  camera.R[2][2] = -1;
-  camera.t = -camera.R * glm::dvec3(0, 0, 1);
+  camera.intrinsics = {100, 100, 500, 500, 50, 50};
+  camera.R = glm::dmat3(glm::dvec3(1, 0, 0), glm::dvec3(0, -1, 0), glm::dvec3(0, 0, -1));
+  camera.t = -camera.R * glm::dvec3(0, 0, 1);  // its centre 1 m above the square
+  CameraSet cameras;
   cameras.cameras = {camera};
   SampleStack samples;
   samples.offsets.resize(atlas.Count() + 1);
