@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "relume/bundle.h"
+#include "relume/error.h"
 #include "relume/interreflection.h"
 #include "relume/json_io.h"
 #include "relume/separation.h"
@@ -43,6 +44,18 @@ int main(int argc, char** argv) {
         bundle.maps.normal = relume::ReadImage(maps / "normal.exr", true);
         bundle.maps.fit_error = relume::ReadImage(maps / "fit_error.exr", true);
         bundle.maps.confidence = relume::ReadImage(maps / "confidence.exr", true);
+        // What the fit's albedo explained of the samples, before its deblurring (fit stages
+        // before that wrote only the one map).
+        const relume::fs::path fitted_albedo_path = maps / "diffuse_albedo_fitted.exr";
+        const relume::Image fitted_albedo = relume::fs::exists(fitted_albedo_path)
+                                                ? relume::ReadImage(fitted_albedo_path, true)
+                                                : bundle.maps.diffuse_albedo;
+        if (fitted_albedo.width != bundle.maps.diffuse_albedo.width ||
+            fitted_albedo.height != bundle.maps.diffuse_albedo.height) {
+          relume::Fail("{}: {}x{}, but diffuse_albedo.exr is {}x{}", fitted_albedo_path.string(),
+                       fitted_albedo.width, fitted_albedo.height, bundle.maps.diffuse_albedo.width,
+                       bundle.maps.diffuse_albedo.height);
+        }
         spdlog::info("[2/3] microfacet samples for image-based relighting");
         const std::vector<relume::PhotoGeometry> photos =
             relume::PhotoGeometries(bundle.cameras, bundle.flash);
@@ -57,19 +70,20 @@ int main(int argc, char** argv) {
           }
         }
         // The residuals leave out what the fit explained as diffuse: the flash light off the
-        // object's own walls too, with the fit's ray count (from its record) and its albedo.
+        // object's own walls too, with the fit's ray count (from its record) and its albedo
+        // as fitted.
         // 0 when there is no fit record or it has no such parameter.
         const int interreflection_rays = bundle.provenance.value(
             relume::Json::json_pointer("/stages/fit/parameters/interreflection_rays"), 0);
         std::vector<glm::vec3> indirect;
         if (interreflection_rays > 0) {
           indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
-                                                  bundle.flash.intensity,
-                                                  bundle.maps.diffuse_albedo, interreflection_rays);
+                                                  bundle.flash.intensity, fitted_albedo,
+                                                  interreflection_rays);
         }
-        bundle.ibr_samples = relume::MicrofacetSamples(
-            bundle.atlas, samples, photos, bundle.flash.intensity, bundle.maps.diffuse_albedo,
-            indirect.empty() ? nullptr : &indirect);
+        bundle.ibr_samples =
+            relume::MicrofacetSamples(bundle.atlas, samples, photos, bundle.flash.intensity,
+                                      fitted_albedo, indirect.empty() ? nullptr : &indirect);
         spdlog::info("[3/3] writing the bundle");
         relume::WriteBundle(run.Output(), bundle);
         run.Commit({{"texels", bundle.atlas.Count()}, {"photos", bundle.cameras.cameras.size()}});

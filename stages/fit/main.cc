@@ -185,10 +185,14 @@ int main(int argc, char** argv) {
               "texels (confidence 0)",
               summary.filled, options.fill_neighbours);
         }
+        // The albedo as fitted explains the samples, blur and all: the bake stage takes the
+        // specular residuals of the image-based method against it, not the deblurred map.
+        const relume::Image fitted_albedo = maps.diffuse_albedo;
+        float sigma = 0.0f;
         if (albedo_psf > 0) {
           const double pixel = relume::PhotoPixelInTexels(atlas, samples, cameras);
           // Beyond 4 texels the atlas is far finer than the photos: nothing sharp to restore.
-          const float sigma = std::min(4.0f, float(albedo_psf * pixel));
+          sigma = std::min(4.0f, float(albedo_psf * pixel));
           relume::DeblurAlbedo(atlas, sigma, &maps.diffuse_albedo);
           spdlog::info(
               "diffuse albedo deblurred: the photos' blur of {:.2f} px is {:.2f} texels (a photo "
@@ -198,6 +202,7 @@ int main(int argc, char** argv) {
         const relume::fs::path maps_dir = run.Output() / "maps";
         relume::fs::create_directories(maps_dir);
         relume::WriteImage(maps_dir / "diffuse_albedo.exr", maps.diffuse_albedo, true);
+        relume::WriteImage(maps_dir / "diffuse_albedo_fitted.exr", fitted_albedo, true);
         relume::WriteImage(maps_dir / "specular_f0.exr", maps.specular_f0, true);
         relume::WriteImage(maps_dir / "ggx_alpha.exr", maps.ggx_alpha, true);
         relume::WriteImage(maps_dir / "normal.exr", maps.normal, true);
@@ -208,6 +213,7 @@ int main(int argc, char** argv) {
         run.Commit({{"texels", summary.texels},
                     {"fitted", summary.fitted},
                     {"filled", summary.filled},
-                    {"mean_rms_error", summary.mean_rms_error}});
+                    {"mean_rms_error", summary.mean_rms_error},
+                    {"albedo_deblur_texels", sigma}});
       });
 }

@@ -35,8 +35,8 @@ using testing::Suzanne;
 
 // `relume run` arguments: truth beside the shoot, --to bake unless told, then `extra`.
 std::vector<std::string> RunArgs(const fs::path& shoot, const fs::path& ws,
-                                 const std::vector<std::string>& extra = {},
-                                 bool to_bake = true, const std::string& resolution = "128") {
+                                 const std::vector<std::string>& extra = {}, bool to_bake = true,
+                                 const std::string& resolution = "128") {
   std::vector<std::string> rest;
   if (to_bake) rest = {"--to", "bake"};
   rest.insert(rest.end(), extra.begin(), extra.end());
@@ -130,6 +130,15 @@ TEST_F(PipelineTest, RunBuildsValidBundle) {
   EXPECT_LT(shadowed, 0.05 * samples) << shadowed << " of " << samples;
   const Json fit = ReadJsonFile(ws / "fit" / "record.json");
   EXPECT_GT(fit["summary"]["fitted"].get<double>(), 0.5 * fit["summary"]["texels"].get<double>());
+  // The albedo is deblurred (the default) by the photos' blur in texels, which on this
+  // 128-texel atlas is a small share of a texel, and the map as fitted is kept beside it for
+  // the bake stage, not for the bundle.
+  EXPECT_EQ(fit["parameters"]["albedo_deblur"].get<double>(), 0.5);
+  const double deblur_texels = fit["summary"]["albedo_deblur_texels"].get<double>();
+  EXPECT_GT(deblur_texels, 0.0);
+  EXPECT_LT(deblur_texels, 0.5);
+  EXPECT_TRUE(fs::exists(ws / "fit" / "maps" / "diffuse_albedo_fitted.exr"));
+  EXPECT_FALSE(fs::exists(ws / "bundle" / "maps" / "diffuse_albedo_fitted.exr"));
   // A bundle copied elsewhere stays valid; a tampered one does not validate.
   const fs::path copy = dir_ / "bundle";
   fs::copy(ws / "bundle", copy, fs::copy_options::recursive);
@@ -269,10 +278,11 @@ TEST_F(PipelineTest, EvaluateWritesFiniteMetrics) {
   const fs::path ws = BaseWorkspace();
   const fs::path truth = TrimmedTruth(dir_);
   const fs::path out = dir_ / "eval";
-  const Result r = Exec("relume", {"evaluate", "--bundle", (ws / "bundle").string(), "--truth",
-                                  truth.string(), "--out", out.string(), "--method", "fitted",
-                                  "--pixel-samples", "1", "--env-samples", "16"},
-                       dir_);
+  const Result r =
+      Exec("relume",
+           {"evaluate", "--bundle", (ws / "bundle").string(), "--truth", truth.string(), "--out",
+            out.string(), "--method", "fitted", "--pixel-samples", "1", "--env-samples", "16"},
+           dir_);
   ASSERT_EQ(r.status, 0) << r.output;
   ASSERT_TRUE(fs::exists(out / "metrics.json"));
   EXPECT_TRUE(fs::exists(out / "view0_flash.exr"));
