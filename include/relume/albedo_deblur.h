@@ -19,8 +19,9 @@ double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
 // Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
 // to second order: rho + (rho - G * rho), since G * rho = rho + sigma^2 / 2 Laplacian(rho) +
 // O(sigma^4). The Gaussian reaches only texels on the same stretch of surface (the atlas packs
-// other charts alongside), renormalised where a chart's edge cuts it off; values are clamped
-// to [0, 1]. sigma 0 leaves the map as it is.
+// other charts alongside), renormalised where a chart's edge cuts it off. Each value is kept
+// within the range of its 3 x 3 neighbours (so no overshoot, and no texel-to-texel noise
+// made worse), and in [0, 1]. sigma 0 leaves the map as it is.
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo);
 
 }  // namespace relume

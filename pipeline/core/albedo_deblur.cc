@@ -45,22 +45,31 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
   tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
     const uint32_t texel = atlas.texel_of_index[t];
     const int cx = int(texel % res), cy = int(texel / res);
-    glm::vec3 sum(0.0f);
+    glm::vec3 sum(0.0f), low(1e30f), high(-1e30f);
     float weight_sum = 0.0f;
     for (int dy = -radius; dy <= radius; ++dy) {
       for (int dx = -radius; dx <= radius; ++dx) {
         const int k = atlas.Lookup(cx + dx, cy + dy);
-        if (k < 0) continue;
-        if (!SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)), spacing)) {
+        if (k < 0 ||
+            !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)), spacing)) {
           continue;
         }
+        const glm::vec3 rho = blurred_from.Rgb(cx + dx, cy + dy);
         const float w = std::exp(-float(dx * dx + dy * dy) / (2.0f * sigma * sigma));
-        sum += w * blurred_from.Rgb(cx + dx, cy + dy);
+        sum += w * rho;
         weight_sum += w;
+        if (std::abs(dx) <= 1 && std::abs(dy) <= 1) {
+          low = glm::min(low, rho);
+          high = glm::max(high, rho);
+        }
       }
     }
+    // Within the range of the texel's 3 x 3 neighbours: a blurred edge steepens, while a
+    // texel the fit got wrong, brighter or darker than all around it, is not made more so
+    // (unclamped, the step triples the variance of the fit's texel-to-texel noise).
     const glm::vec3 rho = blurred_from.Rgb(cx, cy);
-    albedo->SetRgb(cx, cy, glm::clamp(2.0f * rho - sum / weight_sum, 0.0f, 1.0f));
+    const glm::vec3 sharp = glm::clamp(2.0f * rho - sum / weight_sum, low, high);
+    albedo->SetRgb(cx, cy, glm::clamp(sharp, 0.0f, 1.0f));
   });
 }
 

@@ -63,7 +63,26 @@ TEST(AlbedoDeblur, SharpensABlurredEdgeAndLeavesFlatPaint) {
     }
   }
   // The squared error to the paints' step, as PSNR counts it.
-  EXPECT_LT(after, 0.75 * before) << after / before;  // 0.66: one step of the series
+  EXPECT_LT(after, 0.75 * before) << after / before;  // 0.65: one step of the series
+}
+
+// A texel the fit got wrong, brighter than all around it, stays as bright, not brighter; its
+// neighbours do not ring below the paint.
+TEST(AlbedoDeblur, DoesNotAmplifyAnOutlier) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(1), kRes);
+  Image albedo(kRes, kRes, 3, 0.0f);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    albedo.SetRgb(int(texel % kRes), int(texel / kRes), glm::vec3(0.3f));
+  }
+  albedo.SetRgb(20, 20, glm::vec3(0.6f));
+  DeblurAlbedo(atlas, 1.0f, &albedo);
+  EXPECT_NEAR(albedo.At(20, 20, 0), 0.6f, 1e-6f);
+  for (int dy = -3; dy <= 3; ++dy) {
+    for (int dx = -3; dx <= 3; ++dx) {
+      if (dx != 0 || dy != 0) EXPECT_NEAR(albedo.At(20 + dx, 20 + dy, 1), 0.3f, 1e-6f);
+    }
+  }
 }
 
 TEST(AlbedoDeblur, KeepsToItsOwnChart) {
