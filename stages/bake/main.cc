@@ -70,9 +70,8 @@ int main(int argc, char** argv) {
           }
         }
         // The residuals leave out what the fit explained as diffuse: the flash light off the
-        // object's own walls too, with the fit's ray count (from its record) and its albedo
-        // as fitted.
-        // 0 when there is no fit record or it has no such parameter.
+        // object's own walls too, with the fit's ray count (from its record; 0 when there is
+        // no fit record or it has no such parameter) and its albedo as fitted.
         const int interreflection_rays = bundle.provenance.value(
             relume::Json::json_pointer("/stages/fit/parameters/interreflection_rays"), 0);
         std::vector<glm::vec3> indirect;

@@ -30,9 +30,9 @@ int main(int argc, char** argv) {
   relume::FitOptions options;
   bool force = false, no_smith = false, no_metal = false;
   int interreflection_rays = 16;
-  // A camera's point-spread function, the Blackman-Harris pixel filter of the synthetic shoots
-  // (0.29 px) with their textures' bilinear lookups about as wide again, or a real camera's lens
-  // and demosaicing.
+  // The photos' blur (px, standard deviation): a camera's lens and demosaicing, or in the
+  // synthetic shoots the renderer's Blackman-Harris pixel filter (0.29 px) with their
+  // textures' bilinear lookups about as wide again.
   float albedo_psf = 0.5f;
   std::string normals = "auto";
   return relume::StageMain(
