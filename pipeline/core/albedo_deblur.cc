@@ -32,8 +32,9 @@ double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
 }
 
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
-  if (!(sigma >= 0.0f && sigma <= 8.0f))
+  if (!(sigma >= 0.0f && sigma <= 8.0f)) {
     Fail("albedo deblur: width {} texels not in [0, 8]", sigma);
+  }
   if (sigma == 0.0f || atlas.Count() == 0) return;
   const int res = atlas.resolution;
   if (albedo->width != res || albedo->height != res || albedo->channels < 3) {
@@ -41,6 +42,16 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
   }
   const float spacing = TexelSpacing(atlas);
   const int radius = std::max(1, int(std::ceil(2.5f * sigma)));
+  const int side = 2 * radius + 1;
+  // The Gaussian's weight and the atlas distance of each offset, the same for every texel.
+  std::vector<float> weight(size_t(side) * side), atlas_distance(size_t(side) * side);
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const size_t i = size_t(dy + radius) * side + size_t(dx + radius);
+      weight[i] = std::exp(-float(dx * dx + dy * dy) / (2.0f * sigma * sigma));
+      atlas_distance[i] = std::hypot(float(dx), float(dy));
+    }
+  }
   const Image blurred_from = *albedo;
   tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
     const uint32_t texel = atlas.texel_of_index[t];
@@ -49,13 +60,13 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
     float weight_sum = 0.0f;
     for (int dy = -radius; dy <= radius; ++dy) {
       for (int dx = -radius; dx <= radius; ++dx) {
+        const size_t i = size_t(dy + radius) * side + size_t(dx + radius);
         const int k = atlas.Lookup(cx + dx, cy + dy);
-        if (k < 0 ||
-            !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)), spacing)) {
+        if (k < 0 || !SameStretchOfSurface(atlas, t, size_t(k), atlas_distance[i], spacing)) {
           continue;
         }
         const glm::vec3 rho = blurred_from.Rgb(cx + dx, cy + dy);
-        const float w = std::exp(-float(dx * dx + dy * dy) / (2.0f * sigma * sigma));
+        const float w = weight[i];
         sum += w * rho;
         weight_sum += w;
         if (std::abs(dx) <= 1 && std::abs(dy) <= 1) {
