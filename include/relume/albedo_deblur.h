@@ -16,6 +16,14 @@ namespace relume {
 double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
                           const CameraSet& cameras);
 
+// A photo pixel on a chart's edge also sees the surface beyond it, which the atlas keeps in
+// another chart (or nowhere): the texels within `band` steps of the edge (an empty atlas
+// neighbour, or one elsewhere on the surface: SameStretchOfSurface) take, ring by ring from
+// the inside out, the mean of their neighbours one ring further in. A texture that runs on
+// across the seam loses nothing; one that does not (a map painted in UV space, or an
+// occluding edge) no longer bleeds into the chart. band 0 leaves the map as it is.
+void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map);
+
 // Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
 // to second order: rho + (rho - G * rho), since G * rho = rho + sigma^2 / 2 Laplacian(rho) +
 // O(sigma^4). The Gaussian reaches only texels on the same stretch of surface (the atlas packs

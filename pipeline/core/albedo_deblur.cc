@@ -31,6 +31,86 @@ double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
   return sizes.empty() || !(spacing > 0) ? 0.0 : Median(std::move(sizes)) / spacing;
 }
 
+namespace {
+
+// Texels within `band` of a chart's edge (an atlas neighbour that is empty or elsewhere on the
+// surface: SameStretchOfSurface), their distance to it in texel steps (0 on the edge); -1
+// farther in.
+std::vector<int> SeamDepth(const TexelAtlas& atlas, float spacing, int band) {
+  const int res = atlas.resolution;
+  std::vector<int> depth(atlas.Count(), -1);
+  std::vector<size_t> front;
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int cx = int(texel % res), cy = int(texel / res);
+    bool edge = false;
+    for (int dy = -1; dy <= 1 && !edge; ++dy) {
+      for (int dx = -1; dx <= 1 && !edge; ++dx) {
+        const int k = atlas.Lookup(cx + dx, cy + dy);
+        edge = k < 0 || !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)),
+                                              spacing);
+      }
+    }
+    if (edge) {
+      depth[t] = 0;
+      front.push_back(t);
+    }
+  }
+  // Every neighbour of a texel off the edge is on its stretch of surface: a plain flood fill.
+  for (int d = 1; d < band && !front.empty(); ++d) {
+    std::vector<size_t> next;
+    for (size_t t : front) {
+      const uint32_t texel = atlas.texel_of_index[t];
+      const int cx = int(texel % res), cy = int(texel / res);
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int k = atlas.Lookup(cx + dx, cy + dy);
+          if (k >= 0 && depth[size_t(k)] < 0) {
+            depth[size_t(k)] = d;
+            next.push_back(size_t(k));
+          }
+        }
+      }
+    }
+    front = std::move(next);
+  }
+  return depth;
+}
+
+}  // namespace
+
+void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
+  if (band <= 0 || atlas.Count() == 0) return;
+  const int res = atlas.resolution;
+  if (map->width != res || map->height != res || map->channels > 4) {
+    Fail("seam band: a {}x{}x{} map for a {} atlas", map->width, map->height, map->channels, res);
+  }
+  const std::vector<int> depth = SeamDepth(atlas, TexelSpacing(atlas), band);
+  // Inwards out: each ring takes the mean of its neighbours one ring further in, already final.
+  for (int d = band - 1; d >= 0; --d) {
+    const Image from = *map;
+    tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+      if (depth[t] != d) return;
+      const uint32_t texel = atlas.texel_of_index[t];
+      const int cx = int(texel % res), cy = int(texel / res);
+      float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+      const int channels = map->channels;
+      int count = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int k = atlas.Lookup(cx + dx, cy + dy);
+          // A neighbour elsewhere on the surface is on an edge itself (depth 0): left out.
+          if (k < 0 || (depth[size_t(k)] >= 0 && depth[size_t(k)] <= d)) continue;
+          for (int c = 0; c < channels; ++c) sum[c] += from.At(cx + dx, cy + dy, c);
+          ++count;
+        }
+      }
+      if (count == 0) return;  // a chart too thin to have an inside
+      for (int c = 0; c < channels; ++c) map->At(cx, cy, c) = sum[c] / float(count);
+    });
+  }
+}
+
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
   if (!(sigma >= 0.0f && sigma <= 8.0f)) {
     Fail("albedo deblur: width {} texels not in [0, 8]", sigma);

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "relume/albedo_deblur.h"
 #include "relume/fitting.h"
@@ -107,8 +108,9 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--albedo-deblur", albedo_psf,
                        "The photos' blur (point-spread standard deviation, in photo pixels) "
-                       "taken back out of the diffuse albedo map, whose renders blur it again "
-                       "(0: keep the map as the photos saw it)")
+                       "taken back out of the diffuse albedo map, whose renders blur it again, "
+                       "and out of the charts' edges, where it mixed in the surface beyond the "
+                       "seam (0: keep the map as the photos saw it)")
             ->check(CLI::Range(0.0, 2.0))
             ->capture_default_str();
         app.add_option("--fill-neighbours", options.fill_neighbours,
@@ -189,15 +191,19 @@ int main(int argc, char** argv) {
         // specular residuals of the image-based method against it, not the deblurred map.
         const relume::Image fitted_albedo = maps.diffuse_albedo;
         float sigma = 0.0f;
+        int seam_band = 0;
         if (albedo_psf > 0) {
           const double pixel = relume::PhotoPixelInTexels(atlas, samples, cameras);
           // Beyond 4 texels the atlas is far finer than the photos: nothing sharp to restore.
           sigma = std::min(4.0f, float(albedo_psf * pixel));
+          // The blur reaches 2 sigma across a chart's edge.
+          seam_band = int(std::ceil(2.0f * sigma));
+          relume::ReplaceSeamBand(atlas, seam_band, &maps.diffuse_albedo);
           relume::DeblurAlbedo(atlas, sigma, &maps.diffuse_albedo);
           spdlog::info(
               "diffuse albedo deblurred: the photos' blur of {:.2f} px is {:.2f} texels (a photo "
-              "pixel spans {:.2f})",
-              albedo_psf, sigma, pixel);
+              "pixel spans {:.2f}); {} texels along the charts' edges taken from inside",
+              albedo_psf, sigma, pixel, seam_band);
         }
         const relume::fs::path maps_dir = run.Output() / "maps";
         relume::fs::create_directories(maps_dir);
@@ -214,6 +220,7 @@ int main(int argc, char** argv) {
                     {"fitted", summary.fitted},
                     {"filled", summary.filled},
                     {"mean_rms_error", summary.mean_rms_error},
-                    {"albedo_deblur_texels", sigma}});
+                    {"albedo_deblur_texels", sigma},
+                    {"albedo_seam_band", seam_band}});
       });
 }

@@ -1,9 +1,11 @@
 // Deblurring the diffuse albedo: a blurred edge between two paints comes back sharper, flat
-// paint stays as it is, and no chart borrows from another packed beside it in the atlas.
+// paint stays as it is, and no chart borrows from another packed beside it in the atlas; the
+// rings along a chart's edge, which saw beyond it, take the paint from inside.
 #include "relume/albedo_deblur.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "relume/error.h"
@@ -85,22 +87,67 @@ TEST(AlbedoDeblur, DoesNotAmplifyAnOutlier) {
   }
 }
 
+const glm::vec3 kRed(0.8f, 0.1f, 0.1f), kBlue(0.1f, 0.1f, 0.8f);
+
+// Of SquaresSideBySide(2): red on the first square, blue on the second.
+glm::vec3 ChartPaint(const TexelAtlas& atlas, size_t t) {
+  return atlas.positions[t].z < 0.25f ? kRed : kBlue;
+}
+
+void ExpectChartPaint(const TexelAtlas& atlas, const Image& map) {
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const glm::vec3 got = map.Rgb(int(texel % kRes), int(texel / kRes));
+    EXPECT_NEAR(glm::distance(got, ChartPaint(atlas, t)), 0.0f, 1e-5f) << texel % kRes;
+  }
+}
+
 TEST(AlbedoDeblur, KeepsToItsOwnChart) {
   const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(2), kRes);
-  const glm::vec3 red(0.8f, 0.1f, 0.1f), blue(0.1f, 0.1f, 0.8f);
   Image albedo(kRes, kRes, 3, 0.0f);
   for (size_t t = 0; t < atlas.Count(); ++t) {
     const uint32_t texel = atlas.texel_of_index[t];
-    albedo.SetRgb(int(texel % kRes), int(texel / kRes), atlas.positions[t].z < 0.25f ? red : blue);
+    albedo.SetRgb(int(texel % kRes), int(texel / kRes), ChartPaint(atlas, t));
   }
-  Image deblurred = albedo;
-  DeblurAlbedo(atlas, 1.5f, &deblurred);
+  DeblurAlbedo(atlas, 1.5f, &albedo);
+  ExpectChartPaint(atlas, albedo);
+}
+
+TEST(ReplaceSeamBand, OuterRingsTakeThePaintFromInside) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(1), kRes);
+  const glm::vec3 beyond(0.9f, 0.9f, 0.2f);
+  auto paint = [](int x) { return x < 32 ? kRed : kBlue; };
+  auto ring = [](int x, int y) { return std::min({x, y, kRes - 1 - x, kRes - 1 - y}); };
+  Image albedo(kRes, kRes, 3, 0.0f);
   for (size_t t = 0; t < atlas.Count(); ++t) {
     const uint32_t texel = atlas.texel_of_index[t];
-    const glm::vec3 expected = atlas.positions[t].z < 0.25f ? red : blue;
-    const glm::vec3 got = deblurred.Rgb(int(texel % kRes), int(texel / kRes));
-    EXPECT_NEAR(glm::distance(got, expected), 0.0f, 1e-5f) << texel;
+    const int x = int(texel % kRes), y = int(texel / kRes);
+    albedo.SetRgb(x, y, ring(x, y) < 2 ? 0.5f * (paint(x) + beyond) : paint(x));
   }
+  const Image before = albedo;
+  ReplaceSeamBand(atlas, 0, &albedo);
+  EXPECT_EQ(albedo.pixels, before.pixels);
+  ReplaceSeamBand(atlas, 2, &albedo);
+  for (int y = 0; y < kRes; ++y) {
+    for (int x = 0; x < kRes; ++x) {
+      if (std::abs(x + 0.5 - 32.0) < 4) continue;  // the paints' edge blends as it goes out
+      EXPECT_NEAR(glm::distance(albedo.Rgb(x, y), paint(x)), 0.0f, 1e-5f) << x << ", " << y;
+    }
+  }
+}
+
+// Two charts side by side in the atlas, elsewhere on the surface: each one's edge is a seam.
+TEST(ReplaceSeamBand, AChartPackedAlongsideIsAnEdge) {
+  const TexelAtlas atlas = RasterizeAtlas(SquaresSideBySide(2), kRes);
+  Image albedo(kRes, kRes, 3, 0.0f);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % kRes), y = int(texel / kRes);
+    // The columns along the charts' shared atlas edge saw a mix of both.
+    albedo.SetRgb(x, y, x == 31 || x == 32 ? 0.5f * (kRed + kBlue) : ChartPaint(atlas, t));
+  }
+  ReplaceSeamBand(atlas, 2, &albedo);
+  ExpectChartPaint(atlas, albedo);
 }
 
 TEST(AlbedoDeblur, ZeroWidthIsANoOpAndBadInputIsRefused) {

@@ -137,6 +137,8 @@ TEST_F(PipelineTest, RunBuildsValidBundle) {
   const double deblur_texels = fit["summary"]["albedo_deblur_texels"].get<double>();
   EXPECT_GT(deblur_texels, 0.0);
   EXPECT_LT(deblur_texels, 0.5);
+  // Its charts' outer ring (the blur's reach, 2 sigma, rounded up) is taken from inside.
+  EXPECT_EQ(fit["summary"]["albedo_seam_band"].get<int>(), 1);
   EXPECT_TRUE(fs::exists(ws / "fit" / "maps" / "diffuse_albedo_fitted.exr"));
   EXPECT_FALSE(fs::exists(ws / "bundle" / "maps" / "diffuse_albedo_fitted.exr"));
   // A bundle copied elsewhere stays valid; a tampered one does not validate.
