@@ -87,8 +87,8 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
   }
   const std::vector<int> depth = SeamDepth(atlas, TexelSpacing(atlas), band);
   // Inwards out: each ring takes the mean of its neighbours one ring further in, already final.
+  // A pass writes only its own ring and reads only deeper ones: no copy of the map is needed.
   for (int d = band - 1; d >= 0; --d) {
-    const Image from = *map;
     tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
       if (depth[t] != d) return;
       const uint32_t texel = atlas.texel_of_index[t];
@@ -101,7 +101,7 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
           const int k = atlas.Lookup(cx + dx, cy + dy);
           // A neighbour elsewhere on the surface is on an edge itself (depth 0): left out.
           if (k < 0 || (depth[size_t(k)] >= 0 && depth[size_t(k)] <= d)) continue;
-          for (int c = 0; c < channels; ++c) sum[c] += from.At(cx + dx, cy + dy, c);
+          for (int c = 0; c < channels; ++c) sum[c] += map->At(cx + dx, cy + dy, c);
           ++count;
         }
       }
