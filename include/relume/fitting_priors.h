@@ -22,8 +22,4 @@ TexelPrior NeighbourhoodPrior(const TexelAtlas& atlas, const std::vector<TexelFi
 bool RegionPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, size_t t,
                  const FitOptions& options, const TexelPrior& local, TexelPrior* prior);
 
-// Whether two priors lie further apart than the neighbourhood prior's widths (closer, a fit
-// under either ends alike).
-bool PriorsDiffer(const TexelPrior& a, const TexelPrior& b, const FitOptions& options);
-
 }  // namespace relume

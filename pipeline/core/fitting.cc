@@ -550,10 +550,10 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
       TexelFit fit = fit_with(t, local);
       // The tail alone cannot tell a polished metal from black paint: the region's material
       // wins when it explains the samples about as well (a dark dielectric's flat tail it
-      // explains worse).
+      // explains worse). Tried even where the region's prior lies near the local one: samples
+      // that leave alpha loose end at whichever prior they are given.
       TexelPrior region;
-      if (RegionPrior(atlas, first, t, options, local, &region) &&
-          PriorsDiffer(region, local, options)) {
+      if (RegionPrior(atlas, first, t, options, local, &region)) {
         TexelFit alternative = fit_with(t, region);
         if (alternative.rms_error <= fit.rms_error * (1.0f + options.region_max_extra_error)) {
           fit = alternative;

@@ -140,9 +140,4 @@ bool RegionPrior(const TexelAtlas& atlas, const std::vector<TexelFit>& fits, siz
   return true;
 }
 
-bool PriorsDiffer(const TexelPrior& a, const TexelPrior& b, const FitOptions& options) {
-  return MaxAbs(a.f0 - b.f0) > options.neighbourhood_f0_sigma ||
-         std::abs(a.log_alpha - b.log_alpha) > options.neighbourhood_log_alpha_sigma;
-}
-
 }  // namespace relume

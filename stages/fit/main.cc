@@ -76,6 +76,14 @@ int main(int argc, char** argv) {
                        "for well-sampled texels of its diffuse albedo to take its prior from (0: "
                        "only the neighbourhood)")
             ->capture_default_str();
+        app.add_option("--region-min-confidence", options.region_min_confidence,
+                       "Second pass: texels below this confidence take the region's prior; those "
+                       "above it are the region's donors")
+            ->capture_default_str();
+        app.add_option("--region-albedo-tolerance", options.region_albedo_tolerance,
+                       "Second pass: how far (per channel) a donor's diffuse albedo may be from "
+                       "the texel's own to count as its material")
+            ->capture_default_str();
         app.add_option("--noise-floor", options.noise_floor,
                        "Noise width of a dark measurement, in linear pixel units (each sample's "
                        "width is this plus --noise-relative times its radiance)")

@@ -562,6 +562,42 @@ TEST(FitMaterials, TexelsThatMissedThePeakTakeTheirMaterialsPrior) {
   EXPECT_EQ(tail_texels, res * res / 2);
 }
 
+// A rough dielectric quad whose right half the photos saw only from 57 degrees off the normal
+// and beyond, where its faint lobe leaves alpha loose: those texels take the alpha the left half
+// measured, although it lies nearer the base prior's 0.25 than the neighbourhood prior's width.
+TEST(FitMaterials, TexelsThatMissedThePeakTakeTheRegionsAlphaEvenNearTheirOwn) {
+  const Mesh mesh = QuadMesh(0.02f);
+  const int res = 24;
+  const TexelAtlas atlas = RasterizeAtlas(mesh, res);
+  Material paint;
+  paint.diffuse_albedo = glm::vec3(0.5f);
+  paint.specular_f0 = glm::vec3(0.04f);
+  paint.alpha = 0.18f;
+  const Synthetic base = MakeTexel(paint, 64);
+  SampleStack stack;
+  stack.offsets.push_back(0);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const bool tail_only = atlas.texel_of_index[t] % res >= res / 2;
+    for (size_t i = tail_only ? 52 : 0; i < base.photos.size(); ++i) {
+      stack.obs.push_back({uint32_t(i), ModelRadiance(atlas.positions[t], atlas.normals[t],
+                                                      base.photos[i], paint)});
+    }
+    stack.offsets.push_back(stack.obs.size());
+  }
+  const Image estimate(res, res, 3, 0.5f);
+  FitOptions options;
+  options.refine_normals = false;
+  ASSERT_LT(std::abs(std::log(options.prior_alpha / paint.alpha)),
+            options.neighbourhood_log_alpha_sigma);
+  const MaterialMaps maps =
+      FitMaterials(atlas, stack, base.photos, kFlash, estimate, options, nullptr);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const int x = int(atlas.texel_of_index[t] % res), y = int(atlas.texel_of_index[t] / res);
+    EXPECT_EQ(maps.confidence.At(x, y, 0) > 0.5f, x < res / 2) << x << "," << y;
+    EXPECT_NEAR(maps.ggx_alpha.At(x, y, 0), paint.alpha, 0.1f * paint.alpha) << x << "," << y;
+  }
+}
+
 // Two charts packed side by side in a 1024 atlas, at 0.5 mm a texel: chart A a cylinder of
 // radius 2 cm about the y axis (x = 0..7, its normal turning 1.4 degrees a texel), chart B
 // (x = 9..15) a flat patch 30 cm away facing +y. A's texels at its edge must take their
@@ -666,7 +702,6 @@ TEST(RegionPrior, ADarkTexelTakesTheLobeOfTheMetalSeenBetterBesideIt) {
   EXPECT_EQ(region.diffuse, glm::vec3(0.0f));  // as a metal: no diffuse term, held there
   EXPECT_FLOAT_EQ(region.diffuse_sigma, options.metal_diffuse_sigma);
   EXPECT_FLOAT_EQ(region.f0_sigma, options.metal_f0_sigma);
-  EXPECT_TRUE(PriorsDiffer(region, local, options));
 
   // An unconfident bright texel: no well-seen texel of its albedo (the dielectric's 0.6 is
   // more than the tolerance away).
@@ -677,7 +712,6 @@ TEST(RegionPrior, ADarkTexelTakesTheLobeOfTheMetalSeenBetterBesideIt) {
   EXPECT_FALSE(RegionPrior(atlas, fits, size_t(atlas.Lookup(3, 4)), options, local, &region));
   options.region_radius = 0;
   EXPECT_FALSE(RegionPrior(atlas, fits, dark, options, local, &region));
-  EXPECT_FALSE(PriorsDiffer(local, local, options));
 }
 
 }  // namespace
