@@ -43,6 +43,7 @@ void FitOptions::Check() const {
   if (neighbourhood_normal_radius < 0 || neighbourhood_normal_radius > 32) {
     Fail("--neighbourhood-normal-radius must be in [0, 32]");
   }
+  if (!(neighbourhood_f0_sigma > 0)) Fail("--neighbourhood-f0-prior must be positive");
   if (!(neighbourhood_log_alpha_sigma > 0)) Fail("--neighbourhood-alpha-prior must be positive");
   if (region_radius < 0 || region_radius > 64) Fail("--region-radius must be in [0, 64]");
   if (!(region_min_confidence >= 0 && region_min_confidence <= 1)) {

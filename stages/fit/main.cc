@@ -68,6 +68,9 @@ int main(int argc, char** argv) {
                        "Second pass: texels each side whose median F0 and alpha become the prior "
                        "(0: none)")
             ->capture_default_str();
+        app.add_option("--neighbourhood-f0-prior", options.neighbourhood_f0_sigma,
+                       "Second pass: width of the prior towards the neighbours' median F0")
+            ->capture_default_str();
         app.add_option("--neighbourhood-alpha-prior", options.neighbourhood_log_alpha_sigma,
                        "Second pass: width of the prior towards the neighbours' median log alpha")
             ->capture_default_str();
@@ -144,6 +147,7 @@ int main(int argc, char** argv) {
             {"neighbourhood_normal_sigma", options.neighbourhood_normal_sigma},
             {"neighbourhood_normal_radius", options.neighbourhood_normal_radius},
             {"neighbourhood_radius", options.neighbourhood_radius},
+            {"neighbourhood_f0_sigma", options.neighbourhood_f0_sigma},
             {"neighbourhood_log_alpha_sigma", options.neighbourhood_log_alpha_sigma},
             {"region_radius", options.region_radius},
             {"region_min_confidence", options.region_min_confidence},
