@@ -516,6 +516,24 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
   }
 }
 
+// The samples of `m` on a quad atlas of side `res` from `base`'s photos: every photo for the
+// left half's texels, photos `first_tail_photo` on (those furthest off the normal) for the
+// right half's.
+SampleStack RightHalfSeesOnlyTheTail(const TexelAtlas& atlas, int res, const Synthetic& base,
+                                     const Material& m, size_t first_tail_photo) {
+  SampleStack stack;
+  stack.offsets.push_back(0);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const bool tail_only = int(atlas.texel_of_index[t] % res) >= res / 2;
+    for (size_t i = tail_only ? first_tail_photo : 0; i < base.photos.size(); ++i) {
+      stack.obs.push_back(
+          {uint32_t(i), ModelRadiance(atlas.positions[t], atlas.normals[t], base.photos[i], m)});
+    }
+    stack.offsets.push_back(stack.obs.size());
+  }
+  return stack;
+}
+
 // A polished gold quad whose right half the photos saw only from 44 degrees off the normal and
 // beyond (the lobe's tail): those texels take their prior from the well-sampled gold around them.
 TEST(FitMaterials, TexelsThatMissedThePeakTakeTheirMaterialsPrior) {
@@ -527,16 +545,7 @@ TEST(FitMaterials, TexelsThatMissedThePeakTakeTheirMaterialsPrior) {
   gold.specular_f0 = {0.95f, 0.8f, 0.4f};
   gold.alpha = 0.08f;
   const Synthetic base = MakeTexel(gold, 64);
-  SampleStack stack;
-  stack.offsets.push_back(0);
-  for (size_t t = 0; t < atlas.Count(); ++t) {
-    const bool tail_only = atlas.texel_of_index[t] % res >= res / 2;
-    for (size_t i = tail_only ? 40 : 0; i < base.photos.size(); ++i) {
-      stack.obs.push_back(
-          {uint32_t(i), ModelRadiance(atlas.positions[t], atlas.normals[t], base.photos[i], gold)});
-    }
-    stack.offsets.push_back(stack.obs.size());
-  }
+  const SampleStack stack = RightHalfSeesOnlyTheTail(atlas, res, base, gold, 40);
   const Image estimate(res, res, 3, 0.02f);
   FitOptions options;
   options.refine_normals = false;
@@ -574,16 +583,7 @@ TEST(FitMaterials, TexelsThatMissedThePeakTakeTheRegionsAlphaEvenNearTheirOwn) {
   paint.specular_f0 = glm::vec3(0.04f);
   paint.alpha = 0.18f;
   const Synthetic base = MakeTexel(paint, 64);
-  SampleStack stack;
-  stack.offsets.push_back(0);
-  for (size_t t = 0; t < atlas.Count(); ++t) {
-    const bool tail_only = atlas.texel_of_index[t] % res >= res / 2;
-    for (size_t i = tail_only ? 52 : 0; i < base.photos.size(); ++i) {
-      stack.obs.push_back({uint32_t(i), ModelRadiance(atlas.positions[t], atlas.normals[t],
-                                                      base.photos[i], paint)});
-    }
-    stack.offsets.push_back(stack.obs.size());
-  }
+  const SampleStack stack = RightHalfSeesOnlyTheTail(atlas, res, base, paint, 52);
   const Image estimate(res, res, 3, 0.5f);
   FitOptions options;
   options.refine_normals = false;
