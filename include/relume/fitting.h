@@ -45,9 +45,9 @@ struct FitOptions {
   // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior). Neighbours
   // are texels near in the atlas whose surface points are near in 3D too: the atlas packs
   // other charts, from elsewhere on the object, a few texels away.
-  // F0's width: 0.05 left a dielectric's F0 as noisy as its own samples made it (suzanne's
-  // p90 deviation 0.0125, half again what 0.02 leaves); a metal's own highlight outweighs it.
   int neighbourhood_radius = 4;
+  // F0's width: 0.05 left a dielectric's F0 as noisy as its own samples made it (suzanne's
+  // p90 deviation 0.0125, against 0.0108 at 0.02); a metal's own highlight outweighs it.
   float neighbourhood_f0_sigma = 0.02f;
   float neighbourhood_log_alpha_sigma = 0.5f;
   // A texel whose own samples missed its specular peak (confidence below

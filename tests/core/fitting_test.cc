@@ -450,6 +450,9 @@ TEST(FitOptions, Check) {
   o.grazing_diffuse_noise = -0.1f;
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
+  o.neighbourhood_f0_sigma = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
   o.region_radius = -1;
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
