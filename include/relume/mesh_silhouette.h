@@ -21,6 +21,11 @@ struct SilhouetteFitOptions {
   double max_offset_px = 2.5;  // farther off the edge: another contour (an ear before a head)
   int spread_steps = 2;        // one-ring averaging steps that carry a move to the neighbours
   double step = 0.8;           // share of the measured offset moved per iteration
+  // The moves are carried off the contours as the smooth field that matches the contour
+  // vertices' and falls off over about this many rings (a screened membrane). 0: by
+  // `spread_steps` averaging steps instead, a plateau that ends in a step, whose lumps turned
+  // suzanne's highlights to stripes (from its photos, key light 35.3 dB against 36.3 at 4).
+  double falloff_rings = 4;
   void Check() const;
 };
 

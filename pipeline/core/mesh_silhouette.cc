@@ -52,6 +52,9 @@ void SilhouetteFitOptions::Check() const {
   }
   if (!(max_offset_px > 0)) Fail("silhouette fit max offset {} px: must be > 0", max_offset_px);
   if (spread_steps < 0) Fail("silhouette fit spread steps {}: must be ≥ 0", spread_steps);
+  if (!(falloff_rings >= 0 && falloff_rings <= 32)) {
+    Fail("silhouette fit falloff {} rings: must lie in [0, 32]", falloff_rings);
+  }
   if (!(step > 0 && step <= 1)) Fail("silhouette fit step {}: must lie in (0, 1]", step);
 }
 
@@ -86,6 +89,65 @@ SilhouetteAgreement MeasureSilhouettes(const Mesh& mesh, const std::vector<Silho
   }
   return a;
 }
+
+namespace {
+
+// Carries each measured move to the neighbours, so that the band around a contour moves
+// together instead of folding at its edge: num / den becomes the weighted mean of the moves
+// within `steps` rings.
+void SpreadMovesAsPlateau(const VertexRings& rings, int steps, std::vector<double>* num,
+                          std::vector<double>* den, std::vector<double>* next_num,
+                          std::vector<double>* next_den) {
+  for (int s = 0; s < steps; ++s) {
+    tbb::parallel_for(size_t(0), num->size(), [&](size_t v) {
+      double a = (*num)[v], b = (*den)[v];
+      for (uint32_t k = rings.start[v]; k < rings.start[v + 1]; ++k) {
+        a += 0.5 * (*num)[rings.ring[k]];
+        b += 0.5 * (*den)[rings.ring[k]];
+      }
+      (*next_num)[v] = a;
+      (*next_den)[v] = b;
+    });
+    num->swap(*next_num);
+    den->swap(*next_den);
+  }
+}
+
+// The move field d that minimises Σ_contour w (d − t)² + Σ_edges (d_i − d_j)² + μ Σ d², with
+// t = num / den and w = kContourWeight·den the contour vertices' measured moves and their
+// weights, and μ = 1 / rings²: off the contours d is a screened average of its neighbours,
+// falling by about 1/rings a ring, so the moved band ends smoothly. Jacobi steps from the
+// measured moves; on return num holds d and den is 1 wherever d is not zero.
+void SpreadMovesSmoothly(const VertexRings& rings, double falloff_rings, std::vector<double>* num,
+                         std::vector<double>* den, std::vector<double>* next) {
+  constexpr double kContourWeight = 4;
+  const size_t n = num->size();
+  const double mu = 1 / (falloff_rings * falloff_rings);
+  std::vector<double> target(n), weight(n), d(n);
+  for (size_t v = 0; v < n; ++v) {
+    weight[v] = kContourWeight * (*den)[v];
+    target[v] = (*den)[v] > 0 ? (*num)[v] / (*den)[v] : 0.0;
+    d[v] = target[v];
+  }
+  const int steps = int(std::ceil(4 * falloff_rings * falloff_rings)) + 8;
+  for (int s = 0; s < steps; ++s) {
+    tbb::parallel_for(size_t(0), n, [&](size_t v) {
+      double sum = weight[v] * target[v], count = weight[v] + mu;
+      for (uint32_t k = rings.start[v]; k < rings.start[v + 1]; ++k) {
+        sum += d[rings.ring[k]];
+        count += 1;
+      }
+      (*next)[v] = sum / count;
+    });
+    d.swap(*next);
+  }
+  for (size_t v = 0; v < n; ++v) {
+    (*num)[v] = d[v];
+    (*den)[v] = d[v] != 0.0 ? 1.0 : 0.0;
+  }
+}
+
+}  // namespace
 
 SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteView>& views,
                                      const SilhouetteFitOptions& options) {
@@ -155,20 +217,10 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
     });
     if (it == 0 && contour > 0) report.mean_offset_px = offset_sum / double(contour);
     report.contour_vertices = contour;
-    // Carry each measured move to the neighbours, so that the band around a contour moves
-    // together instead of folding at its edge.
-    for (int s = 0; s < options.spread_steps; ++s) {
-      tbb::parallel_for(size_t(0), n, [&](size_t v) {
-        double a = num[v], b = den[v];
-        for (uint32_t k = rings.start[v]; k < rings.start[v + 1]; ++k) {
-          a += 0.5 * num[rings.ring[k]];
-          b += 0.5 * den[rings.ring[k]];
-        }
-        next_num[v] = a;
-        next_den[v] = b;
-      });
-      num.swap(next_num);
-      den.swap(next_den);
+    if (options.falloff_rings > 0) {
+      SpreadMovesSmoothly(rings, options.falloff_rings, &num, &den, &next_num);
+    } else {
+      SpreadMovesAsPlateau(rings, options.spread_steps, &num, &den, &next_num, &next_den);
     }
     tbb::parallel_for(size_t(0), n, [&](size_t v) {
       if (den[v] > 0) {

@@ -49,7 +49,8 @@ struct Options {
   // 3.7 -> 2.9 deg mean (suzanne) and 6.0 -> 4.6 (torus), the Chamfer distance unchanged.
   relume::TaubinOptions smoothing{20};
   relume::BilateralNormalOptions bilateral{5, 10, 0.2f};
-  // suzanne from its photos: flash 30.5 -> 32.4 dB, softbox 27.3 -> 30.4 (README).
+  // suzanne from its photos: flash 30.5 -> 32.4 dB, softbox 27.3 -> 30.4 (README); its moves
+  // carried off the contours as a smooth field, 32.8 -> 33.4 and 30.9 -> 31.3.
   relume::SilhouetteFitOptions silhouette_fit{5};
   size_t target_faces = 100000;
   relume::UvAtlasOptions atlas;
@@ -131,6 +132,7 @@ void MeshFromPhotos(const Options& o) {
         "building the surface from the photos needs the shoot folder: relume_mesh "
         "SHOOT --workspace WS (or pass --import-mesh FILE)");
   }
+  o.silhouette_fit.Check();  // before minutes of stereo, not after
   const relume::Shoot shoot = relume::LoadShoot(o.shoot);
   const relume::fs::path sfm = relume::fs::path(o.workspace) / "sfm";
   if (!relume::fs::exists(sfm / "cameras.json")) {
@@ -163,6 +165,8 @@ void MeshFromPhotos(const Options& o) {
                                    {"bilateral_vertex_iterations", o.bilateral.vertex_iterations},
                                    {"bilateral_sigma_r", o.bilateral.sigma_r},
                                    {"silhouette_fit_iterations", o.silhouette_fit.iterations},
+                                   {"silhouette_fit_spread", o.silhouette_fit.spread_steps},
+                                   {"silhouette_fit_falloff", o.silhouette_fit.falloff_rings},
                                    {"faces", o.target_faces},
                                    {"atlas_cone_deg", o.atlas.max_cone_deg}};
   std::vector<relume::fs::path> inputs = {shoot.images_dir, sfm};
@@ -396,6 +400,16 @@ int main(int argc, char** argv) {
         app.add_option("--silhouette-fit", o.silhouette_fit.iterations,
                        "Iterations moving contour vertices onto the masks' edges (0: none)")
             ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--silhouette-spread", o.silhouette_fit.spread_steps,
+                       "One-ring averaging steps that carry a contour vertex's move to its "
+                       "neighbours")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option(
+               "--silhouette-falloff", o.silhouette_fit.falloff_rings,
+               "Carry the contour vertices' moves off the contours as a smooth field falling "
+               "off over about this many rings (0: --silhouette-spread's plateau)")
             ->capture_default_str();
         app.add_option("--bilateral-iterations", o.bilateral.normal_iterations,
                        "Bilateral face-normal filtering steps after decimation (0: none)")

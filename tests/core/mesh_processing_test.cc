@@ -320,6 +320,41 @@ TEST(MeshSilhouetteTest, AShrunkSphereGrowsBackToItsMasks) {
   EXPECT_THROW(FitToSilhouettes(&small, views, options), Error);
 }
 
+// The largest difference in distance from the origin between the two ends of an edge.
+double LargestRadialStep(const Mesh& m) {
+  double step = 0;
+  for (const auto& f : m.faces) {
+    for (int k = 0; k < 3; ++k) {
+      step = std::max(step, double(std::abs(glm::length(m.positions[f[k]]) -
+                                            glm::length(m.positions[f[(k + 1) % 3]]))));
+    }
+  }
+  return step;
+}
+
+TEST(MeshSilhouetteTest, AFalloffEndsTheMovedBandWithoutAStep) {
+  // One view sees the shrunk sphere's contour: the band about that great circle moves out,
+  // and the rest of the sphere, which no view's contour touches, stays.
+  const double r = 0.1;
+  const std::vector<SilhouetteView> views = {SphereSilhouettes(r)[8]};
+  const Mesh small = Sphere(float(0.98 * r), glm::vec3(0), 80, 160);
+  SilhouetteFitOptions options;
+  options.iterations = 5;
+  options.falloff_rings = 0;
+  Mesh plateau = small, smooth = small;
+  FitToSilhouettes(&plateau, views, options);
+  options.falloff_rings = 4;
+  FitToSilhouettes(&smooth, views, options);
+  const double before = MeasureSilhouettes(small, views, 1).missed;
+  EXPECT_LT(MeasureSilhouettes(plateau, views, 1).missed, 0.25 * before);
+  EXPECT_LT(MeasureSilhouettes(smooth, views, 1).missed, 0.25 * before);
+  // The plateau ends in a step of millimetres from one ring to the next (3.4 mm here).
+  EXPECT_GT(LargestRadialStep(plateau), 0.001);
+  EXPECT_LT(LargestRadialStep(smooth), 0.5 * LargestRadialStep(plateau));
+  options.falloff_rings = -1;
+  EXPECT_THROW(FitToSilhouettes(&smooth, views, options), Error);
+}
+
 TEST(MeshDistanceTest, ConcentricSpheresAreTheirRadiusGapApart) {
   const Mesh a = Sphere(0.1f, glm::vec3(0), 60, 120), b = Sphere(0.102f, glm::vec3(0), 60, 120);
   const ChamferResult r = MeasureChamfer(a, b, 20000);
