@@ -93,40 +93,46 @@ SilhouetteAgreement MeasureSilhouettes(const Mesh& mesh, const std::vector<Silho
 namespace {
 
 // Carries each measured move to the neighbours, so that the band around a contour moves
-// together instead of folding at its edge: num / den becomes the weighted mean of the moves
-// within `steps` rings.
-void SpreadMovesAsPlateau(const VertexRings& rings, int steps, std::vector<double>* num,
-                          std::vector<double>* den, std::vector<double>* next_num,
-                          std::vector<double>* next_den) {
+// together instead of folding at its edge: the weighted mean of the measured moves (num / den
+// per vertex) within `steps` rings, 0 beyond.
+std::vector<double> PlateauMoves(const VertexRings& rings, int steps, std::vector<double> num,
+                                 std::vector<double> den) {
+  const size_t n = num.size();
+  std::vector<double> next_num(n), next_den(n);
   for (int s = 0; s < steps; ++s) {
-    tbb::parallel_for(size_t(0), num->size(), [&](size_t v) {
-      double a = (*num)[v], b = (*den)[v];
+    tbb::parallel_for(size_t(0), n, [&](size_t v) {
+      double a = num[v], b = den[v];
       for (uint32_t k = rings.start[v]; k < rings.start[v + 1]; ++k) {
-        a += 0.5 * (*num)[rings.ring[k]];
-        b += 0.5 * (*den)[rings.ring[k]];
+        a += 0.5 * num[rings.ring[k]];
+        b += 0.5 * den[rings.ring[k]];
       }
-      (*next_num)[v] = a;
-      (*next_den)[v] = b;
+      next_num[v] = a;
+      next_den[v] = b;
     });
-    num->swap(*next_num);
-    den->swap(*next_den);
+    num.swap(next_num);
+    den.swap(next_den);
   }
+  std::vector<double> move(n, 0.0);
+  for (size_t v = 0; v < n; ++v) {
+    if (den[v] > 0) move[v] = num[v] / den[v];
+  }
+  return move;
 }
 
 // The move field d that minimises Σ_contour w (d − t)² + Σ_edges (d_i − d_j)² + μ Σ d², with
 // t = num / den and w = kContourWeight·den the contour vertices' measured moves and their
 // weights, and μ = 1 / rings²: off the contours d is a screened average of its neighbours,
 // falling by about 1/rings a ring, so the moved band ends smoothly. Jacobi steps from the
-// measured moves; on return num holds d and den is 1 wherever d is not zero.
-void SpreadMovesSmoothly(const VertexRings& rings, double falloff_rings, std::vector<double>* num,
-                         std::vector<double>* den, std::vector<double>* next) {
+// measured moves.
+std::vector<double> SmoothMoves(const VertexRings& rings, double falloff_rings,
+                                const std::vector<double>& num, const std::vector<double>& den) {
   constexpr double kContourWeight = 4;
-  const size_t n = num->size();
+  const size_t n = num.size();
   const double mu = 1 / (falloff_rings * falloff_rings);
-  std::vector<double> target(n), weight(n), d(n);
+  std::vector<double> target(n), weight(n), d(n), next(n);
   for (size_t v = 0; v < n; ++v) {
-    weight[v] = kContourWeight * (*den)[v];
-    target[v] = (*den)[v] > 0 ? (*num)[v] / (*den)[v] : 0.0;
+    weight[v] = kContourWeight * den[v];
+    target[v] = den[v] > 0 ? num[v] / den[v] : 0.0;
     d[v] = target[v];
   }
   const int steps = int(std::ceil(4 * falloff_rings * falloff_rings)) + 8;
@@ -137,14 +143,11 @@ void SpreadMovesSmoothly(const VertexRings& rings, double falloff_rings, std::ve
         sum += d[rings.ring[k]];
         count += 1;
       }
-      (*next)[v] = sum / count;
+      next[v] = sum / count;
     });
-    d.swap(*next);
+    d.swap(next);
   }
-  for (size_t v = 0; v < n; ++v) {
-    (*num)[v] = d[v];
-    (*den)[v] = d[v] != 0.0 ? 1.0 : 0.0;
-  }
+  return d;
 }
 
 }  // namespace
@@ -162,7 +165,7 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
   const double sin_grazing = std::sin(options.grazing_deg * M_PI / 180);
   std::vector<glm::dvec3> centres(views.size());
   for (size_t i = 0; i < views.size(); ++i) centres[i] = views[i].camera.Center();
-  std::vector<double> num(n), den(n), next_num(n), next_den(n);
+  std::vector<double> num(n), den(n);
   std::vector<glm::vec3> normal(n, glm::vec3(0.0f));
   for (int it = 0; it < options.iterations; ++it) {
     // The mesh shares its vertices (no UV seams yet): every corner of a vertex holds the
@@ -217,15 +220,11 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
     });
     if (it == 0 && contour > 0) report.mean_offset_px = offset_sum / double(contour);
     report.contour_vertices = contour;
-    if (options.falloff_rings > 0) {
-      SpreadMovesSmoothly(rings, options.falloff_rings, &num, &den, &next_num);
-    } else {
-      SpreadMovesAsPlateau(rings, options.spread_steps, &num, &den, &next_num, &next_den);
-    }
+    const std::vector<double> move = options.falloff_rings > 0
+                                         ? SmoothMoves(rings, options.falloff_rings, num, den)
+                                         : PlateauMoves(rings, options.spread_steps, num, den);
     tbb::parallel_for(size_t(0), n, [&](size_t v) {
-      if (den[v] > 0) {
-        mesh->positions[v] += float(options.step * num[v] / den[v]) * normal[v];
-      }
+      mesh->positions[v] += float(options.step * move[v]) * normal[v];
     });
   }
   mesh->ComputeNormals();
