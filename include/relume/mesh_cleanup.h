@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -12,9 +13,12 @@
 namespace relume {
 
 // Removes faces whose centroid is farther than `distance` from every point (Poisson's
-// extrapolated skin over unobserved space), then unreferenced vertices.
+// extrapolated skin over unobserved space), then unreferenced vertices. A far face that
+// `keep_unsupported` accepts (given its centroid and unit normal) stays: in a masked shoot,
+// one inside the visual hull.
+using FaceTest = std::function<bool(const glm::vec3& centroid, const glm::vec3& normal)>;
 Mesh TrimFarFromPoints(const Mesh& mesh, const std::vector<glm::vec3>& points, double distance,
-                       size_t* removed = nullptr);
+                       size_t* removed = nullptr, const FaceTest& keep_unsupported = nullptr);
 
 // The connected components (faces sharing vertices) whose area is at least `min_ratio` of the
 // largest one's: the object, without the small floating pieces stereo leaves around it (a

@@ -6,6 +6,7 @@
 // without depth; its silhouettes are still sharp.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,11 @@ struct SilhouetteView {
 // The masks of the MVS views (empty when the shoot has none), at full resolution.
 std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet& cameras,
                                             const std::vector<MvsView>& views);
+
+// Whether x projects inside every view's (dilated) mask but `skip`'s: inside the visual hull.
+// Views it falls outside of, or behind, do not carve.
+bool InVisualHull(const std::vector<SilhouetteView>& views, const glm::dvec3& x,
+                  size_t skip = size_t(-1));
 
 struct ContourOptions {
   int pixel_step = 2;  // every n-th boundary pixel of a mask

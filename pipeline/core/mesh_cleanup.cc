@@ -61,7 +61,7 @@ struct UnionFind {
 }  // namespace
 
 Mesh TrimFarFromPoints(const Mesh& mesh, const std::vector<glm::vec3>& points, double distance,
-                       size_t* removed) {
+                       size_t* removed, const FaceTest& keep_unsupported) {
   if (points.empty() || distance <= 0) Fail("trimming needs points and a positive distance");
   const float cell = float(distance);
   std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
@@ -90,6 +90,11 @@ Mesh TrimFarFromPoints(const Mesh& mesh, const std::vector<glm::vec3>& points, d
         }
       }
     }
+    if (!keep_unsupported) return;
+    const glm::vec3 n = glm::cross(mesh.positions[t[1]] - mesh.positions[t[0]],
+                                   mesh.positions[t[2]] - mesh.positions[t[0]]);
+    const float length = glm::length(n);
+    if (length > 0 && keep_unsupported(c, n / length)) keep[f] = 1;
   });
   if (removed) *removed = size_t(std::count(keep.begin(), keep.end(), 0));
   return SubsetFaces(mesh, keep);

@@ -47,13 +47,9 @@ std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet&
   return out;
 }
 
-namespace {
-
-// Whether x projects inside every other view's (dilated) mask; views it falls outside of, or
-// behind, do not carve.
-bool InHull(const std::vector<SilhouetteView>& views, size_t self, const glm::dvec3& x) {
+bool InVisualHull(const std::vector<SilhouetteView>& views, const glm::dvec3& x, size_t skip) {
   for (size_t j = 0; j < views.size(); ++j) {
-    if (j == self) continue;
+    if (j == skip) continue;
     glm::dvec2 p;
     if (!views[j].camera.Project(x, &p)) continue;
     const int w = views[j].camera.intrinsics.width;
@@ -61,6 +57,8 @@ bool InHull(const std::vector<SilhouetteView>& views, size_t self, const glm::dv
   }
   return true;
 }
+
+namespace {
 
 using VoxelKey = std::tuple<int64_t, int64_t, int64_t>;
 
@@ -116,7 +114,7 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
         double first = 0, last = 0;  // the (first) segment's ends
         bool inside = false;
         for (double t = t0; t <= t1 + step && segments <= 1; t += step) {
-          const bool now = t <= t1 && InHull(views, i, centre + t * ray);
+          const bool now = t <= t1 && InVisualHull(views, centre + t * ray, i);
           if (now && !inside && ++segments == 1) first = t;
           if (!now && inside) last = t - step;
           inside = now;

@@ -9,7 +9,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <functional>
 
 #include "relume/camera.h"
 #include "relume/colmap_model.h"
@@ -43,6 +45,11 @@ struct Options {
   std::string object_region = "auto";
   double region_margin = 0.1;
   double trim_distance_voxels = 5;
+  // With masks, Poisson's surface far from every point stays where it lies inside the visual
+  // hull: there stereo found nothing (torus_metal's dark metal), and trimming it left holes
+  // the renderer saw through.
+  bool trim_inside_hull = false;
+  double hull_margin_voxels = 2;
   double min_component_ratio = 0.1;
   size_t max_hole_edges = 200;
   // Measured on the synthetic shoots from their photos (README, Mesh from photos): normals
@@ -158,6 +165,8 @@ void MeshFromPhotos(const Options& o) {
                                    {"poisson_depth", o.poisson.depth},
                                    {"poisson_trim", o.poisson.trim},
                                    {"trim_distance_voxels", o.trim_distance_voxels},
+                                   {"trim_inside_hull", o.trim_inside_hull},
+                                   {"hull_margin_voxels", o.hull_margin_voxels},
                                    {"max_hole_edges", o.max_hole_edges},
                                    {"min_component_ratio", o.min_component_ratio},
                                    {"smooth_iterations", o.smoothing.iterations},
@@ -269,8 +278,23 @@ void MeshFromPhotos(const Options& o) {
                o.target_faces);
   t = std::chrono::steady_clock::now();
   size_t trimmed = 0, dropped = 0, holes_left = 0;
+  std::atomic<size_t> kept_in_hull{0};
+  relume::FaceTest keep_unsupported;
+  if (!silhouettes.empty() && !o.trim_inside_hull) {
+    // Tested a little inward: Poisson's skin near a contour may bulge a voxel or two past the
+    // masks, where the silhouette fit pulls it back; the skin across torus_metal's hole is
+    // outside the hull however far in.
+    const float inward = float(o.hull_margin_voxels * fused.voxel_size);
+    keep_unsupported = [&silhouettes, &kept_in_hull, inward](const glm::vec3& c,
+                                                             const glm::vec3& n) {
+      const bool inside = relume::InVisualHull(silhouettes, glm::dvec3(c - inward * n));
+      if (inside) ++kept_in_hull;
+      return inside;
+    };
+  }
   mesh = relume::TrimFarFromPoints(mesh, fused.points.positions,
-                                   o.trim_distance_voxels * fused.voxel_size, &trimmed);
+                                   o.trim_distance_voxels * fused.voxel_size, &trimmed,
+                                   keep_unsupported);
   mesh = relume::KeepLargestComponents(mesh, o.min_component_ratio, &dropped);
   const size_t filled = relume::FillSmallHoles(&mesh, o.max_hole_edges, &holes_left);
   if (mesh.FaceCount() > o.target_faces) mesh = relume::DecimateMesh(mesh, o.target_faces);
@@ -296,14 +320,15 @@ void MeshFromPhotos(const Options& o) {
     relume::SmoothTaubin(&mesh, o.smoothing);
   }
   summary["trimmed_faces"] = trimmed;
+  summary["unsupported_faces_in_hull"] = kept_in_hull.load();
   summary["other_component_faces"] = dropped;
   summary["holes_filled"] = filled;
   summary["holes_left"] = holes_left;
   summary["boundary_edges"] = relume::CountBoundaryEdges(mesh);
   spdlog::info(
-      "{} faces trimmed, {} in small pieces, {} holes filled ({} larger left), "
-      "{} faces, {} boundary edges",
-      trimmed, dropped, filled, holes_left, mesh.FaceCount(),
+      "{} faces trimmed ({} far from every point kept inside the visual hull), {} in small "
+      "pieces, {} holes filled ({} larger left), {} faces, {} boundary edges",
+      trimmed, kept_in_hull.load(), dropped, filled, holes_left, mesh.FaceCount(),
       summary["boundary_edges"].get<size_t>());
   timing["cleanup"] = Seconds(t);
 
@@ -392,6 +417,14 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--min-component-ratio", o.min_component_ratio,
                        "Keep pieces with at least this share of the largest piece's area")
+            ->capture_default_str();
+        app.add_flag("--trim-inside-hull", o.trim_inside_hull,
+                     "With masks, trim Poisson's surface far from every point inside the "
+                     "visual hull too (by default it stays there, closing what stereo missed)");
+        app.add_option("--hull-margin", o.hull_margin_voxels,
+                       "Test a face for the visual hull this far inward along its normal "
+                       "(voxels)")
+            ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         app.add_option("--smooth-iterations", o.smoothing.iterations,
                        "Taubin λ|μ smoothing steps after decimation (0: none)")

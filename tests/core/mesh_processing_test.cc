@@ -158,6 +158,14 @@ TEST(MeshCleanupTest, LargestComponentAndTrimming) {
   const Mesh trimmed = TrimFarFromPoints(big, points, 0.005, &removed);
   EXPECT_NEAR(double(trimmed.FaceCount()) / big.FaceCount(), 0.5, 0.1);
   for (const glm::vec3& p : trimmed.positions) EXPECT_GT(p.z, -0.02f);
+  // A predicate keeps far faces it accepts (the visual hull's in a masked shoot): the lower
+  // half's x > 0 side stays, about three quarters in all.
+  const Mesh hull_kept =
+      TrimFarFromPoints(big, points, 0.005, &removed,
+                        [](const glm::vec3& c, const glm::vec3& n) { return c.x > 0 && n.x > 0; });
+  EXPECT_NEAR(double(hull_kept.FaceCount()) / big.FaceCount(), 0.75, 0.1);
+  EXPECT_NEAR(double(removed) / big.FaceCount(), 0.25, 0.1);
+  for (const glm::vec3& p : hull_kept.positions) EXPECT_TRUE(p.z > -0.02f || p.x > -0.02f);
 }
 
 // `m` with every vertex moved along its radius from `c` by Gaussian noise of `sigma`.
