@@ -61,6 +61,10 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   // The fitted mesh fills its masks but for a sliver (at 224 px stereo and Poisson depth 8).
   EXPECT_LT(record["summary"]["silhouette_missed"].get<double>(), 0.05);
   EXPECT_LT(record["summary"]["silhouette_extra"].get<double>(), 0.05);
+  // Poisson's surface far from every point stays inside the visual hull: the mesh is all but
+  // closed (here 6 boundary edges; trimming there too, `--trim-inside-hull`, left 40).
+  EXPECT_GT(record["summary"]["unsupported_faces_in_hull"].get<int>(), 0);
+  EXPECT_LT(record["summary"]["boundary_edges"].get<int>(), 20);
 
   // A second run is up to date; the separate stage reads the mesh.
   r = testing::Exec("relume_mesh",
