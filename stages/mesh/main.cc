@@ -282,8 +282,8 @@ void MeshFromPhotos(const Options& o) {
   relume::FaceTest keep_unsupported;
   if (!silhouettes.empty() && !o.trim_inside_hull) {
     // Tested a little inward: Poisson's skin near a contour may bulge a voxel or two past the
-    // masks, where the silhouette fit pulls it back; the skin across torus_metal's hole is
-    // outside the hull however far in.
+    // masks, where the silhouette fit pulls it back; a membrane spanning an opening (a ring's
+    // hole) is outside the hull however far in. Poisson's normals point outward.
     const float inward = float(o.hull_margin_voxels * fused.voxel_size);
     keep_unsupported = [&silhouettes, &kept_in_hull, inward](const glm::vec3& c,
                                                              const glm::vec3& n) {
