@@ -48,6 +48,8 @@ struct Options {
   // With masks, Poisson's surface far from every point stays where it lies inside the visual
   // hull: there stereo found nothing (torus_metal's dark metal), and trimming it left holes
   // the renderer saw through.
+  // Poisson's own density trim is then off by default: it cut the same holes (torus_metal's
+  // softbox 29.7 -> 35.2 dB from its photos without it).
   bool trim_inside_hull = false;
   double hull_margin_voxels = 2;
   double min_component_ratio = 0.1;
@@ -265,11 +267,17 @@ void MeshFromPhotos(const Options& o) {
   summary["hidden_points"] = fused.hidden;
   timing["fusion"] = Seconds(t);
 
-  spdlog::info("[4/6] screened Poisson surface (octree depth {})", o.poisson.depth);
+  // With masks the visual hull trims Poisson's surface (step 5), so its density trim, which
+  // cut holes where stereo found nothing, is off unless asked for.
+  const bool hull_trims = !silhouettes.empty() && !o.trim_inside_hull;
+  relume::PoissonOptions poisson = o.poisson;
+  if (poisson.trim < 0 && hull_trims) poisson.trim = 0;
+  spdlog::info("[4/6] screened Poisson surface (octree depth {}, density trim {})", poisson.depth,
+               poisson.trim < 0 ? poisson.depth - 3.0 : poisson.trim);
   t = std::chrono::steady_clock::now();
   const relume::fs::path poisson_ply = run.Output() / "poisson.ply";
   relume::Mesh mesh = relume::PoissonReconstruct(run.Output() / "fused.ply", poisson_ply,
-                                                 run.Output() / "poisson.log", o.poisson);
+                                                 run.Output() / "poisson.log", poisson);
   relume::fs::remove(poisson_ply);
   summary["poisson_faces"] = mesh.FaceCount();
   timing["poisson"] = Seconds(t);
@@ -280,7 +288,7 @@ void MeshFromPhotos(const Options& o) {
   size_t trimmed = 0, dropped = 0, holes_left = 0;
   std::atomic<size_t> kept_in_hull{0};
   relume::FaceTest keep_unsupported;
-  if (!silhouettes.empty() && !o.trim_inside_hull) {
+  if (hull_trims) {
     // Tested a little inward: Poisson's skin near a contour may bulge a voxel or two past the
     // masks, where the silhouette fit pulls it back; a membrane spanning an opening (a ring's
     // hole) is outside the hull however far in. Poisson's normals point outward.
@@ -408,7 +416,8 @@ int main(int argc, char** argv) {
         app.add_option("--poisson-depth", o.poisson.depth, "Poisson octree depth")
             ->capture_default_str();
         app.add_option("--poisson-trim", o.poisson.trim,
-                       "Poisson density trim (an octree level; < 0: depth - 3)")
+                       "Poisson density trim (an octree level; < 0: depth - 3, or 0 with "
+                       "masks, whose visual hull trims instead)")
             ->capture_default_str();
         app.add_option("--poisson-threads", o.poisson.num_threads, "Threads for Poisson")
             ->capture_default_str();
