@@ -147,6 +147,11 @@ void MeshFromPhotos(const Options& o) {
   if (!relume::fs::exists(sfm / "cameras.json")) {
     relume::Fail("{}: missing; run the sfm stage first", (sfm / "cameras.json").string());
   }
+  // With masks the visual hull trims Poisson's surface (step 5), so its density trim, which
+  // cut holes where stereo found nothing, is off unless asked for.
+  const bool hull_trims = !shoot.masks_dir.empty() && !o.trim_inside_hull;
+  relume::PoissonOptions poisson = o.poisson;
+  if (poisson.trim < 0) poisson.trim = hull_trims ? 0.0 : poisson.depth - 3.0;
   const relume::Json parameters = {{"import_mesh", false},
                                    {"max_image_size", o.views.max_image_size},
                                    {"max_views", o.views.max_views},
@@ -166,6 +171,7 @@ void MeshFromPhotos(const Options& o) {
                                    {"region_margin", o.region_margin},
                                    {"poisson_depth", o.poisson.depth},
                                    {"poisson_trim", o.poisson.trim},
+                                   {"poisson_trim_used", poisson.trim},
                                    {"trim_distance_voxels", o.trim_distance_voxels},
                                    {"trim_inside_hull", o.trim_inside_hull},
                                    {"hull_margin_voxels", o.hull_margin_voxels},
@@ -267,13 +273,8 @@ void MeshFromPhotos(const Options& o) {
   summary["hidden_points"] = fused.hidden;
   timing["fusion"] = Seconds(t);
 
-  // With masks the visual hull trims Poisson's surface (step 5), so its density trim, which
-  // cut holes where stereo found nothing, is off unless asked for.
-  const bool hull_trims = !silhouettes.empty() && !o.trim_inside_hull;
-  relume::PoissonOptions poisson = o.poisson;
-  if (poisson.trim < 0 && hull_trims) poisson.trim = 0;
   spdlog::info("[4/6] screened Poisson surface (octree depth {}, density trim {})", poisson.depth,
-               poisson.trim < 0 ? poisson.depth - 3.0 : poisson.trim);
+               poisson.trim);
   t = std::chrono::steady_clock::now();
   const relume::fs::path poisson_ply = run.Output() / "poisson.ply";
   relume::Mesh mesh = relume::PoissonReconstruct(run.Output() / "fused.ply", poisson_ply,
