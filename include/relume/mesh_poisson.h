@@ -19,6 +19,8 @@ struct PoissonOptions {
   // One thread by default: PoissonRecon's OpenMP threads spin while waiting, which on a
   // shared two-core machine costs more than a second thread gains.
   int num_threads = 1;
+  // The density trim COLMAP is given: `trim`, or depth - 3 when it is < 0.
+  double DensityTrim() const { return trim < 0 ? depth - 3.0 : trim; }
 };
 
 // Reconstructs `points_ply` (x y z nx ny nz) into a mesh; the log goes to `log_path`. Throws

@@ -47,9 +47,8 @@ struct Options {
   double trim_distance_voxels = 5;
   // With masks, Poisson's surface far from every point stays where it lies inside the visual
   // hull: there stereo found nothing (torus_metal's dark metal), and trimming it left holes
-  // the renderer saw through.
-  // Poisson's own density trim is then off by default: it cut the same holes (torus_metal's
-  // softbox 29.7 -> 35.2 dB from its photos without it).
+  // the renderer saw through. Poisson's own density trim is then off by default: it cut the
+  // same holes (torus_metal's softbox 29.7 -> 35.2 dB from its photos without it).
   bool trim_inside_hull = false;
   double hull_margin_voxels = 2;
   double min_component_ratio = 0.1;
@@ -151,7 +150,7 @@ void MeshFromPhotos(const Options& o) {
   // cut holes where stereo found nothing, is off unless asked for.
   const bool hull_trims = !shoot.masks_dir.empty() && !o.trim_inside_hull;
   relume::PoissonOptions poisson = o.poisson;
-  if (poisson.trim < 0) poisson.trim = hull_trims ? 0.0 : poisson.depth - 3.0;
+  if (poisson.trim < 0 && hull_trims) poisson.trim = 0;
   const relume::Json parameters = {{"import_mesh", false},
                                    {"max_image_size", o.views.max_image_size},
                                    {"max_views", o.views.max_views},
@@ -171,7 +170,7 @@ void MeshFromPhotos(const Options& o) {
                                    {"region_margin", o.region_margin},
                                    {"poisson_depth", o.poisson.depth},
                                    {"poisson_trim", o.poisson.trim},
-                                   {"poisson_trim_used", poisson.trim},
+                                   {"poisson_trim_used", poisson.DensityTrim()},
                                    {"trim_distance_voxels", o.trim_distance_voxels},
                                    {"trim_inside_hull", o.trim_inside_hull},
                                    {"hull_margin_voxels", o.hull_margin_voxels},
@@ -274,7 +273,7 @@ void MeshFromPhotos(const Options& o) {
   timing["fusion"] = Seconds(t);
 
   spdlog::info("[4/6] screened Poisson surface (octree depth {}, density trim {})", poisson.depth,
-               poisson.trim);
+               poisson.DensityTrim());
   t = std::chrono::steady_clock::now();
   const relume::fs::path poisson_ply = run.Output() / "poisson.ply";
   relume::Mesh mesh = relume::PoissonReconstruct(run.Output() / "fused.ply", poisson_ply,
