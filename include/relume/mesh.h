@@ -31,6 +31,10 @@ struct Mesh {
 };
 
 Mesh ReadMesh(const std::filesystem::path& path);
+// ReadMesh for a surface another program computed: vertices with a non-finite coordinate are
+// removed with the faces that use them (PoissonRecon can emit one where its implicit function
+// is flat) instead of refusing the file; `dropped`, when given, receives how many.
+Mesh ReadMeshDroppingNonFinite(const std::filesystem::path& path, size_t* dropped = nullptr);
 void WriteMeshObj(const std::filesystem::path& path, const Mesh& mesh);
 
 }  // namespace relume

@@ -83,7 +83,14 @@ Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
          WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), log_path.string(),
          ReadFileTail(log_path, 1500));
   }
-  return ReadMesh(mesh_ply);
+  size_t dropped = 0;
+  Mesh mesh = ReadMeshDroppingNonFinite(mesh_ply, &dropped);
+  if (dropped > 0) {
+    spdlog::warn("poisson_mesher's surface had {} vertices with a non-finite coordinate: they "
+                 "and their faces are removed",
+                 dropped);
+  }
+  return mesh;
 }
 
 }  // namespace relume

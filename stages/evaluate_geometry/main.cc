@@ -2,12 +2,19 @@
 // both surfaces uniformly by area and measures each sample's distance to the other surface
 // (exact point-to-triangle), reporting mean / median / 95th percentile / max both ways and
 // the Chamfer distance (mean of the two means), in millimetres for meshes in metres; and the
-// angle between the two surfaces' normals at each sample and its closest point.
+// angle between the two surfaces' normals at each sample and its closest point. With
+// --distance-ply, also the mesh coloured by each vertex's signed distance to the reference, to
+// see where it is off.
+#include <algorithm>
+#include <cstring>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
 #include "relume/error.h"
+#include "relume/files.h"
 #include "relume/json_io.h"
 #include "relume/mesh.h"
 #include "relume/mesh_distance.h"
@@ -27,11 +34,61 @@ relume::Json AnglesToJson(const relume::DistanceStats& s) {
   return {{"mean", s.mean}, {"median", s.median}, {"p95", s.p95}};
 }
 
+// Signed distance (metres) from each vertex of `mesh` to `reference`: positive outside (on
+// the side the reference's normal points to), negative inside.
+std::vector<float> SignedVertexDistances(const relume::Mesh& mesh, const relume::Mesh& reference) {
+  const relume::TriangleGrid grid(reference);
+  std::vector<float> out(mesh.positions.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    uint32_t face = 0;
+    glm::vec2 uv(0.0f);
+    const float d = grid.Closest(mesh.positions[i], &face, &uv);
+    const glm::vec3 n = reference.NormalAt(face, uv.x, uv.y);
+    const glm::vec3 q = reference.PositionAt(face, uv.x, uv.y);
+    out[i] = glm::dot(mesh.positions[i] - q, n) < 0.0f ? -d : d;
+  }
+  return out;
+}
+
+// Binary PLY of `mesh` with each vertex's signed distance in millimetres as `quality` (what
+// MeshLab shows as a scalar field) and a colour: blue inside, white on the reference, red
+// outside, saturated at `scale_mm`.
+void WriteDistancePly(const std::string& path, const relume::Mesh& mesh,
+                      const std::vector<float>& distance, double scale_mm) {
+  std::string header = "ply\nformat binary_little_endian 1.0\ncomment relume signed distance, mm\n";
+  header += "element vertex " + std::to_string(mesh.positions.size()) + "\n";
+  header += "property float x\nproperty float y\nproperty float z\nproperty float quality\n";
+  header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  header += "element face " + std::to_string(mesh.faces.size()) + "\n";
+  header += "property list uchar int vertex_indices\nend_header\n";
+  std::vector<char> data(header.begin(), header.end());
+  auto put = [&](const void* p, size_t n) {
+    const char* c = static_cast<const char*>(p);
+    data.insert(data.end(), c, c + n);
+  };
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const float mm = distance[i] * 1e3f;
+    const float t = std::clamp(float(std::abs(mm) / scale_mm), 0.0f, 1.0f);
+    const auto fade = uint8_t(255.0f * (1.0f - t));
+    const uint8_t rgb[3] = {mm > 0 ? uint8_t(255) : fade, fade, mm > 0 ? fade : uint8_t(255)};
+    put(&mesh.positions[i], 12);
+    put(&mm, 4);
+    put(rgb, 3);
+  }
+  const uint8_t three = 3;
+  for (const glm::uvec3& f : mesh.faces) {
+    put(&three, 1);
+    put(&f, 12);
+  }
+  relume::WriteFileAtomic(path, data.data(), data.size());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string mesh_path, truth_path, out_path;
+  std::string mesh_path, truth_path, out_path, distance_ply;
   size_t samples = 200000;
+  double colour_scale_mm = 2.0;
   return relume::StageMain(
       "evaluate-geometry", argc, argv,
       [&](CLI::App& app) {
@@ -41,6 +98,13 @@ int main(int argc, char** argv) {
             ->required();
         app.add_option("--out", out_path, "Write the numbers to this JSON file");
         app.add_option("--samples", samples, "Samples on each surface")->capture_default_str();
+        app.add_option("--distance-ply", distance_ply,
+                       "Write the mesh with each vertex's signed distance to the reference (mm, "
+                       "as `quality`; positive outside) and a colour for it");
+        app.add_option("--colour-scale", colour_scale_mm,
+                       "Distance (mm) at which --distance-ply's colours saturate")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
       },
       [&] {
         relume::fs::path truth = truth_path;
@@ -70,6 +134,13 @@ int main(int argc, char** argv) {
             r.a_to_b.max * 1e3, r.b_to_a.mean * 1e3, r.b_to_a.median * 1e3, r.b_to_a.p95 * 1e3,
             r.b_to_a.max * 1e3, r.normal_deg_a_to_b.mean, r.normal_deg_a_to_b.median,
             r.normal_deg_a_to_b.p95);
+        if (!distance_ply.empty()) {
+          relume::fs::path out = distance_ply;
+          if (out.has_parent_path()) relume::fs::create_directories(out.parent_path());
+          WriteDistancePly(distance_ply, mesh, SignedVertexDistances(mesh, reference),
+                           colour_scale_mm);
+          spdlog::info("wrote {}", distance_ply);
+        }
         if (!out_path.empty()) {
           relume::fs::path out = out_path;
           if (out.has_parent_path()) relume::fs::create_directories(out.parent_path());

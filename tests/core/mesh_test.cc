@@ -180,6 +180,45 @@ end_header
   }
 }
 
+TEST_F(MeshTest, NonFiniteVerticesAreRefusedOrDroppedWithTheirFaces) {
+  // A square of two triangles and a fifth vertex at NaN on a third face beside it, binary PLY
+  // (as PoissonRecon writes it).
+  const float nan = std::nanf("");
+  const float xyz[5][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {nan, 0, 0}};
+  const int faces[3][3] = {{0, 1, 2}, {0, 2, 3}, {1, 0, 4}};
+  const fs::path path = dir_ / "poisson.ply";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << "ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\n"
+           "property float y\nproperty float z\nelement face 3\n"
+           "property list uchar int vertex_indices\nend_header\n";
+    out.write(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+    for (const auto& f : faces) {
+      out.put(3);
+      out.write(reinterpret_cast<const char*>(f), sizeof(f));
+    }
+  }
+  try {
+    ReadMesh(path);
+    FAIL() << "ReadMesh accepted a NaN vertex";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 4 is not finite"), std::string::npos) << e.what();
+  }
+  size_t dropped = 0;
+  const Mesh mesh = ReadMeshDroppingNonFinite(path, &dropped);
+  EXPECT_EQ(dropped, 1u);
+  ASSERT_EQ(mesh.positions.size(), 4u);
+  ASSERT_EQ(mesh.FaceCount(), 2u);
+  for (size_t f = 0; f < 2; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(mesh.positions[mesh.faces[f][k]], glm::vec3(xyz[faces[f][k]][0],
+                                                            xyz[faces[f][k]][1],
+                                                            xyz[faces[f][k]][2]));
+    }
+    EXPECT_TRUE(std::isfinite(glm::length(mesh.NormalAt(f, 0.3f, 0.3f))));
+  }
+}
+
 TEST(MeshDatasetTest, TruthMeshLoadsQuickly) {
   const fs::path dataset = relume::testing::SharedDataset("suzanne_dielectric");
   if (dataset.empty()) GTEST_SKIP() << "shared dataset not present";

@@ -3,7 +3,13 @@
 // evaluate-geometry's numbers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
 
 #include "relume/json_io.h"
 #include "relume/mesh.h"
@@ -16,6 +22,25 @@ namespace relume {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The `quality` of each vertex of evaluate-geometry's --distance-ply (x y z quality r g b).
+std::vector<float> ReadDistancePly(const fs::path& path, size_t expected_vertices) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line, header;
+  while (std::getline(in, line) && line != "end_header") header += line + "\n";
+  EXPECT_NE(header.find("element vertex " + std::to_string(expected_vertices) + "\n"),
+            std::string::npos)
+      << header;
+  EXPECT_NE(header.find("property float quality"), std::string::npos) << header;
+  std::vector<float> quality(expected_vertices);
+  for (float& q : quality) {
+    char vertex[19];
+    in.read(vertex, sizeof(vertex));
+    std::memcpy(&q, vertex + 12, 4);
+  }
+  EXPECT_TRUE(in.good()) << path;
+  return quality;
+}
 
 TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   const fs::path suzanne = testing::Suzanne();
@@ -80,10 +105,19 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
   r = testing::Exec("relume",
                     {"evaluate-geometry", "--mesh", (ws / "mesh" / "mesh.ply").string(), "--truth",
                      (suzanne / "truth").string(), "--samples", "5000", "--out",
-                     (dir / "geometry.json").string()},
+                     (dir / "geometry.json").string(), "--distance-ply",
+                     (dir / "distance.ply").string()},
                     dir);
   ASSERT_EQ(r.status, 0) << r.output;
   const Json geometry = ReadJsonFile(dir / "geometry.json");
+  // The distance PLY: the mesh's vertices, each with its signed distance (mm) to the truth.
+  const std::vector<float> signed_mm = ReadDistancePly(dir / "distance.ply", ply.positions.size());
+  double mean_abs = 0;
+  for (float mm : signed_mm) mean_abs += std::abs(mm) / double(signed_mm.size());
+  EXPECT_GT(mean_abs, 0.3 * d.a_to_b.mean * 1e3);
+  EXPECT_LT(mean_abs, 3.0 * d.a_to_b.mean * 1e3);
+  EXPECT_TRUE(std::any_of(signed_mm.begin(), signed_mm.end(), [](float mm) { return mm > 0; }));
+  EXPECT_TRUE(std::any_of(signed_mm.begin(), signed_mm.end(), [](float mm) { return mm < 0; }));
   EXPECT_NEAR(geometry["mesh_to_truth"]["mean_mm"].get<double>(), d.a_to_b.mean * 1e3,
               0.3 * d.a_to_b.mean * 1e3);
   EXPECT_NEAR(geometry["chamfer_mm"].get<double>(), d.chamfer * 1e3, 0.3 * d.chamfer * 1e3);
