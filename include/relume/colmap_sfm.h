@@ -58,6 +58,18 @@ struct ColmapSfmOptions {
   // middle (an object before a plain background), which cannot tell it from a rotation.
   std::string refine_principal_point = "auto";  // auto | always | never
   double principal_point_min_coverage = 1.0 / 3.0;
+  // The sensor's width in mm (its long side; shoot.json's camera.sensor_width_mm): with the
+  // EXIF focal length it gives each lens's focal length in pixels. 0: COLMAP's guess from the
+  // EXIF, whose 35 mm equivalent it divides by 35 mm rather than the frame's 36 (3 % long).
+  double sensor_width_mm = 0;
+  // The focal length in the bundle adjustments after mapping: "always" refined, "never" held
+  // (distortion is refined either way), or "auto": held where it came from the sensor width
+  // and refining it lowers the mean reprojection error by less than `focal_hold_tolerance`
+  // (relative), refined otherwise. An object in the middle of the frame barely constrains it:
+  // torus_metal's error changes by 0.07 % between 1103 and 1111 px, and view-dependent shading
+  // pulls it 0.7 % short, which makes the whole surface 0.6 % too large.
+  std::string refine_focal = "auto";  // auto | always | never
+  double focal_hold_tolerance = 0.005;
   // Smallest sub-model the mapper keeps; 0 keeps COLMAP's default (10, or 80 % of the photos).
   int min_model_size = 0;
   // Registered photos whose pose cannot be part of the walk around the object are left out.
@@ -74,6 +86,8 @@ struct ColmapSfmResult {
   int num_models = 0;                      // sub-models COLMAP produced
   std::vector<std::string> camera_groups;  // "lens": one description per group, with its count
   std::string colmap_version;              // e.g. "3.8"
+  bool focal_from_sensor_width = false;    // some lens's focal length came from it
+  bool focal_refined = true;               // in the bundle adjustments after mapping
 };
 
 // Median over the model's photos of the share of an 8 x 8 grid over the frame whose cells

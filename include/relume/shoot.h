@@ -30,5 +30,9 @@ struct Shoot {
 // missing or wrong-typed fields, naming the file.
 Shoot LoadShoot(const std::filesystem::path& root);
 FlashCalibration ReadFlashCalibration(const std::filesystem::path& shoot_json);
+// shoot.json's camera.sensor_width_mm (the sensor's long side), which turns the EXIF focal
+// length into pixels; 0 when the file or the field is absent. Refuses a value that is not a
+// positive number, naming the file.
+double ReadSensorWidthMm(const std::filesystem::path& shoot_json);
 
 }  // namespace relume

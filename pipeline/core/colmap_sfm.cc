@@ -224,8 +224,12 @@ class Colmap {
     // COLMAP 3.x progress lines; other versions just report less often.
     static const std::regex kProgress(
         R"(Processed file \[\d+/\d+\]|Matching (block|image) \[[^\]]*\]|Registering image #\d+ \(\d+\))");
+    // Ceres's summary of a bundle adjustment: "Final cost : 0.240136 [px]" (RMS reprojection).
+    static const std::regex kFinalCost(R"(Final cost\s*:\s*([0-9.eE+-]+)\s*\[px\])");
+    final_cost_px_ = -1;
     OutputSink sink(log_, [&](const std::string& line) {
       std::smatch m;
+      if (std::regex_search(line, m, kFinalCost)) final_cost_px_ = std::atof(m[1].str().c_str());
       const auto now = std::chrono::steady_clock::now();
       if (now - last_report > std::chrono::seconds(10) && std::regex_search(line, m, kProgress)) {
         spdlog::info("  {}: {}", step, m.str());
@@ -244,11 +248,15 @@ class Colmap {
   }
 
   const fs::path& log_path() const { return log_path_; }
+  // The reprojection error (pixels) the last command's bundle adjustment ended at, as Ceres's
+  // summary in its output says; -1 when it printed none.
+  double final_cost_px() const { return final_cost_px_; }
 
  private:
   fs::path exe_;
   fs::path log_path_;
   std::FILE* log_;
+  double final_cost_px_ = -1;
 };
 
 struct Version {
@@ -331,6 +339,7 @@ std::vector<std::string> ListedOptions(
 struct LensGroup {
   std::string description;
   std::vector<std::string> photos;
+  PhotoExif exif;  // of its first photo: the same lens, focal length and size for all
 };
 
 // Groups photos by what fixes their intrinsics: body, lens, focal length and image size.
@@ -345,6 +354,7 @@ std::vector<LensGroup> GroupByLens(const fs::path& images_dir,
     const std::string key = fmt::format("{}, {}{}{} mm, {}x{}", body, e.lens,
                                         e.lens.empty() ? "" : " ", e.focal_mm, e.width, e.height);
     LensGroup& group = groups[key];
+    if (group.photos.empty()) group.exif = e;
     group.description = key;
     group.photos.push_back(name);
   }
@@ -361,13 +371,27 @@ void RemoveIfPresent(const fs::path& p) {
   if (ec) Fail("{}: cannot remove: {}", p.string(), ec.message());
 }
 
+// COLMAP's --ImageReader.camera_params for `model` at focal length `f` pixels, principal point
+// at the centre and no distortion.
+std::string StartingCameraParams(const std::string& model, double f, int width, int height) {
+  const double cx = 0.5 * width, cy = 0.5 * height;
+  if (model == "SIMPLE_PINHOLE") return fmt::format("{},{},{}", f, cx, cy);
+  if (model == "SIMPLE_RADIAL") return fmt::format("{},{},{},0", f, cx, cy);
+  if (model == "RADIAL") return fmt::format("{},{},{},0,0", f, cx, cy);
+  if (model == "PINHOLE") return fmt::format("{},{},{},{}", f, f, cx, cy);
+  if (model == "OPENCV") return fmt::format("{},{},{},{},0,0,0,0", f, f, cx, cy);
+  if (model == "FULL_OPENCV") return fmt::format("{},{},{},{},0,0,0,0,0,0,0,0", f, f, cx, cy);
+  Fail("colmap: no starting parameters for camera model '{}'", model);
+}
+
 // Mapping, then refinement (see ColmapSfmOptions::refine_intrinsics_while_mapping): the
 // folder of the model kept, and how many sub-models the mapper made. `inputs` are the
 // mapper's database, images, photo list and threads.
 std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
                                       const ColmapSfmOptions& o,
                                       const std::vector<std::string>& inputs,
-                                      const fs::path& sparse, size_t num_photos) {
+                                      const fs::path& sparse, size_t num_photos,
+                                      ColmapSfmResult* result) {
   // Mapping holds every lens at its EXIF focal length without distortion: refined from the
   // first two views of an object in the middle of the frame, focal length and distortion are
   // unconstrained and the reconstruction collapses (torus_metal: 10 of 80 photos registered,
@@ -387,7 +411,7 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
     args.insert(args.end(), more.begin(), more.end());
     return args;
   };
-  spdlog::info("[3/3] mapping{}", staged ? " (intrinsics held at the EXIF focal length)" : "");
+  spdlog::info("[3/3] mapping{}", staged ? " (intrinsics held at their starting focal length)" : "");
   std::vector<std::string> first = {"--output_path", sparse.string()};
   if (o.min_model_size > 0) {
     first.insert(first.end(), {"--Mapper.min_model_size", std::to_string(o.min_model_size)});
@@ -400,14 +424,16 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
   }
   if (!staged) return {model_dir, num_models};
 
+  bool refine_focal = o.refine_focal != "never";
   auto refine = [&](const fs::path& input, const std::string& name, bool principal_point) {
     fs::path output = o.work_dir / name;
     RemoveIfPresent(output);
     fs::create_directories(output);
-    spdlog::info("  bundle adjustment of focal lengths and distortion{}",
+    spdlog::info("  bundle adjustment of {}distortion{}", refine_focal ? "focal lengths and " : "",
                  principal_point ? ", with principal points" : "");
     colmap.Run("bundle adjustment",
                {"bundle_adjuster", "--input_path", input.string(), "--output_path", output.string(),
+                "--BundleAdjustment.refine_focal_length", refine_focal ? "1" : "0",
                 "--BundleAdjustment.refine_principal_point", principal_point ? "1" : "0"});
     return output;
   };
@@ -423,7 +449,31 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
     }
     return refine(model, "principal", true);
   };
-  model_dir = refine(model_dir, "refined", false);
+  const fs::path mapped = model_dir;
+  model_dir = refine(mapped, "refined", false);
+  if (o.refine_focal == "auto" && result->focal_from_sensor_width) {
+    // The focal length from the sensor width stays unless the photos clearly ask for another:
+    // a lens focused close images farther behind it than its marked focal length (50 mm at
+    // 0.75 m: 7 % farther), which refining lowers the reprojection error by percents.
+    const double refined_error = colmap.final_cost_px();
+    refine_focal = false;
+    const fs::path held = refine(mapped, "refined_held", false);
+    const double held_error = colmap.final_cost_px();
+    if (refined_error > 0 && held_error > 0) {
+      const bool hold = held_error <= refined_error * (1 + o.focal_hold_tolerance);
+      spdlog::info(
+          "  refining the focal length lowers the reprojection error from {:.4f} to {:.4f} px "
+          "({:.2f} %): it is {}",
+          held_error, refined_error, 100 * (held_error - refined_error) / held_error,
+          hold ? "held at the sensor width's" : "refined");
+      refine_focal = !hold;
+    } else {
+      spdlog::info("  COLMAP reported no reprojection error to compare: the focal length is refined");
+      refine_focal = true;
+    }
+    if (!refine_focal) model_dir = held;
+  }
+  result->focal_refined = refine_focal;
   const size_t registered = ReadColmapModel(model_dir).cameras.cameras.size();
   if (registered == num_photos) return {with_principal_point(model_dir), num_models};
   spdlog::info("  registering the other {} photos against the refined model",
@@ -513,6 +563,11 @@ void ColmapSfmOptions::Check() const {
     Fail("colmap: refine_principal_point '{}' is not auto, always or never",
          refine_principal_point);
   }
+  if (refine_focal != "auto" && refine_focal != "always" && refine_focal != "never") {
+    Fail("colmap: refine_focal '{}' is not auto, always or never", refine_focal);
+  }
+  if (!(sensor_width_mm >= 0)) Fail("colmap: the sensor width must be positive (or 0: none)");
+  if (!(focal_hold_tolerance >= 0)) Fail("colmap: focal_hold_tolerance must not be negative");
   if (!(principal_point_min_coverage >= 0 && principal_point_min_coverage <= 1)) {
     Fail("colmap: principal_point_min_coverage must be in [0, 1]");
   }
@@ -599,7 +654,18 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
       for (const auto& name : groups[g].photos) list += name + "\n";
       const fs::path list_path = o.work_dir / fmt::format("image_list_camera{}.txt", g + 1);
       WriteTextFileAtomic(list_path, list);
-      extract({"--ImageReader.single_camera", "1"}, {"--image_list_path", list_path.string()},
+      std::vector<std::string> camera_args = {"--ImageReader.single_camera", "1"};
+      const PhotoExif& e = groups[g].exif;
+      if (o.sensor_width_mm > 0 && e.focal_mm > 0 && e.width > 0 && e.height > 0) {
+        const double f = e.focal_mm / o.sensor_width_mm * std::max(e.width, e.height);
+        spdlog::info("    focal length {:.1f} px: {} mm on a {} mm wide sensor", f, e.focal_mm,
+                     o.sensor_width_mm);
+        camera_args.insert(camera_args.end(),
+                           {"--ImageReader.camera_params",
+                            StartingCameraParams(o.camera_model, f, e.width, e.height)});
+        result.focal_from_sensor_width = true;
+      }
+      extract(camera_args, {"--image_list_path", list_path.string()},
               fmt::format("feature extraction, camera {} of {}", g + 1, groups.size()));
     }
   } else {
@@ -678,7 +744,7 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
                                             "--Mapper.num_threads", threads};
   mapper_inputs.insert(mapper_inputs.end(), image_list_args.begin(), image_list_args.end());
   auto [model_dir, num_models] =
-      MapAndRefine(colmap, version, o, mapper_inputs, sparse, photos.size());
+      MapAndRefine(colmap, version, o, mapper_inputs, sparse, photos.size(), &result);
   result.model = ReadColmapModel(model_dir);
   result.num_models = num_models;
   // What COLMAP registered, before the strays come out: `dropped` is what it did not.

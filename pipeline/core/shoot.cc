@@ -40,6 +40,24 @@ FlashCalibration ReadFlashCalibration(const fs::path& shoot_json) {
   return calibration;
 }
 
+double ReadSensorWidthMm(const fs::path& shoot_json) {
+  std::error_code ec;
+  if (!fs::is_regular_file(shoot_json, ec)) return 0;
+  const Json json = ReadJsonFile(shoot_json);
+  const auto camera = json.find("camera");
+  if (camera == json.end() || !camera->is_object() || !camera->contains("sensor_width_mm")) {
+    return 0;
+  }
+  const double width = RequireNumber(*camera, "sensor_width_mm", shoot_json.string() + " (camera)");
+  // Phone sensors are ~5 mm wide, medium format ~54 mm: a value far outside is another unit.
+  if (!(width >= 1 && width <= 200)) {
+    Fail("{}: camera.sensor_width_mm is {}; expected the sensor's width in millimetres (36 for "
+         "full frame)",
+         shoot_json.string(), width);
+  }
+  return width;
+}
+
 Shoot LoadShoot(const fs::path& root) {
   std::error_code ec;
   if (!fs::is_directory(root, ec)) Fail("{}: shoot folder not found", root.string());

@@ -132,7 +132,9 @@ int main(int argc, char** argv) {
       colmap = "colmap", matcher = "auto", camera_grouping = "lens",
       descriptor_matching = relume::ColmapSfmOptions().descriptor_matching,
       camera_model = relume::ColmapSfmOptions().camera_model,
-      refine_principal_point = relume::ColmapSfmOptions().refine_principal_point;
+      refine_principal_point = relume::ColmapSfmOptions().refine_principal_point,
+      refine_focal = relume::ColmapSfmOptions().refine_focal;
+  double sensor_width_mm = -1;  // -1: shoot.json's
   ScaleOptions scale_options;
   int keyframe_every = 0;
   relume::StrayCameraOptions stray_cameras;
@@ -166,6 +168,17 @@ int main(int argc, char** argv) {
         app.add_option("--refine-principal-point", refine_principal_point,
                        "Principal points in the last bundle adjustment: auto (refined where the "
                        "sparse points cover a third of the frame), always, never")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"auto", "always", "never"}));
+        app.add_option("--sensor-width", sensor_width_mm,
+                       "Sensor width in mm (its long side), which with the EXIF focal length "
+                       "gives the focal length in pixels (default: shoot.json's "
+                       "camera.sensor_width_mm; 0: COLMAP's guess from the EXIF)")
+            ->type_name("MM");
+        app.add_option("--refine-focal", refine_focal,
+                       "Focal lengths in the bundle adjustments after mapping: auto (held at "
+                       "the sensor width's unless refining lowers the reprojection error by "
+                       "0.5 %), always, never")
             ->capture_default_str()
             ->check(CLI::IsMember({"auto", "always", "never"}));
         app.add_option(
@@ -202,6 +215,13 @@ int main(int argc, char** argv) {
         scale_options.Check();
         stray_cameras.Check();
         const relume::Shoot shoot = relume::LoadShoot(shoot_dir);
+        if (sensor_width_mm < 0) {
+          sensor_width_mm = relume::ReadSensorWidthMm(shoot.root / "shoot.json");
+        } else if (sensor_width_mm > 0 && !(sensor_width_mm >= 1 && sensor_width_mm <= 200)) {
+          relume::Fail("--sensor-width {}: expected the sensor's width in millimetres (36 for "
+                       "full frame)",
+                       sensor_width_mm);
+        }
         std::vector<relume::fs::path> inputs = {shoot.images_dir, shoot.root / "shoot.json"};
         if (!import_cameras.empty()) inputs.push_back(import_cameras);
         if (!scale_options.reference.empty()) inputs.push_back(scale_options.reference);
@@ -211,6 +231,8 @@ int main(int argc, char** argv) {
                                {"camera_grouping", camera_grouping},
                                {"camera_model", camera_model},
                                {"refine_principal_point", refine_principal_point},
+                               {"refine_focal", refine_focal},
+                               {"sensor_width_mm", sensor_width_mm},
                                {"keyframe_every", keyframe_every},
                                {"stray_distance", stray_cameras.max_distance_ratio},
                                {"stray_turn", stray_cameras.max_sequence_turn_deg},
@@ -246,6 +268,8 @@ int main(int argc, char** argv) {
           options.camera_grouping = camera_grouping;
           options.camera_model = camera_model;
           options.refine_principal_point = refine_principal_point;
+          options.refine_focal = refine_focal;
+          options.sensor_width_mm = sensor_width_mm;
           options.keyframe_every = keyframe_every;
           options.stray_cameras = stray_cameras;
           relume::ColmapSfmResult result;
@@ -278,6 +302,10 @@ int main(int argc, char** argv) {
           summary["dropped"] = result.dropped;
           summary["stray"] = result.stray;
           summary["camera_groups"] = result.camera_groups;
+          summary["focal_length"] = {
+              {"source", result.focal_from_sensor_width ? "sensor width" : "COLMAP (EXIF)"},
+              {"sensor_width_mm", sensor_width_mm},
+              {"refined", result.focal_refined}};
           summary["scale"] = scale.ToJson();
           registration = Registration(shoot, cameras, &metric, result.stray);
         }

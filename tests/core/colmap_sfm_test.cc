@@ -86,6 +86,12 @@ TEST(ColmapSfm, OptionsAreChecked) {
   o.descriptor_matching = "flann";
   EXPECT_THROW(o.Check(), Error);
   o.descriptor_matching = "colmap";
+  o.refine_focal = "maybe";
+  EXPECT_THROW(o.Check(), Error);
+  o.refine_focal = "auto";
+  o.sensor_width_mm = -36;
+  EXPECT_THROW(o.Check(), Error);
+  o.sensor_width_mm = 36;
   o.images_dir = "/nonexistent";
   EXPECT_THROW(o.Check(), Error);
 }
@@ -261,6 +267,27 @@ TEST(ColmapSfm, RunsColmapOnEightPhotos) {
     EXPECT_NEAR(a.intrinsics.fx, b.intrinsics.fx, 1e-9);
   }
   EXPECT_EQ(back.points.size(), r.model.points.size());
+}
+
+TEST(ColmapSfm, TheSensorWidthGivesTheFocalLengthItHolds) {
+  if (!InPath("colmap")) GTEST_SKIP() << "colmap is not installed";
+  // Ten neighbouring photos of the sample shoot: 50 mm on a 36 mm sensor, 800 px wide, is
+  // 1111.1 px, where COLMAP's own guess from the EXIF's 35 mm equivalent is 1142.9.
+  ColmapSfmOptions o;
+  o.images_dir = testing::SampleShoot() / "shoot" / "images";
+  for (int i = 1; i <= 10; ++i) o.image_names.push_back(fmt::format("IMG_{:04d}.jpg", i));
+  o.work_dir = testing::TempDir("sfm-sensor-width");
+  o.num_threads = 2;
+  o.min_model_size = 3;
+  o.sensor_width_mm = 36;
+  o.refine_focal = "never";
+  const ColmapSfmResult r = RunColmapSfm(o);
+  EXPECT_TRUE(r.focal_from_sensor_width);
+  EXPECT_FALSE(r.focal_refined);
+  ASSERT_GE(r.registered.size(), 3u);
+  for (const Camera& cam : r.model.cameras.cameras) {
+    EXPECT_NEAR(cam.intrinsics.fx, 50.0 / 36.0 * 800, 1e-6) << cam.image_name;
+  }
 }
 
 }  // namespace
