@@ -17,7 +17,7 @@ struct FlashCalibration {
 struct Shoot {
   std::filesystem::path root;
   std::filesystem::path images_dir;
-  std::filesystem::path masks_dir;  // empty when the shoot has no masks
+  std::filesystem::path masks_dir;       // empty when the shoot has no masks
   std::vector<std::string> image_names;  // sorted
   FlashCalibration flash;
 
@@ -34,5 +34,8 @@ FlashCalibration ReadFlashCalibration(const std::filesystem::path& shoot_json);
 // length into pixels; 0 when the file or the field is absent. Refuses a value that is not a
 // positive number, naming the file.
 double ReadSensorWidthMm(const std::filesystem::path& shoot_json);
+// A sensor width in millimetres: 1 to 200 (phones are ~5 mm wide, medium format ~54 mm); a
+// value far outside is another unit.
+bool PlausibleSensorWidthMm(double width);
 
 }  // namespace relume

@@ -411,7 +411,8 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
     args.insert(args.end(), more.begin(), more.end());
     return args;
   };
-  spdlog::info("[3/3] mapping{}", staged ? " (intrinsics held at their starting focal length)" : "");
+  spdlog::info("[3/3] mapping{}",
+               staged ? " (intrinsics held at their starting focal length)" : "");
   std::vector<std::string> first = {"--output_path", sparse.string()};
   if (o.min_model_size > 0) {
     first.insert(first.end(), {"--Mapper.min_model_size", std::to_string(o.min_model_size)});
@@ -468,7 +469,8 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
           hold ? "held at the sensor width's" : "refined");
       refine_focal = !hold;
     } else {
-      spdlog::info("  COLMAP reported no reprojection error to compare: the focal length is refined");
+      spdlog::info(
+          "  COLMAP reported no reprojection error to compare: the focal length is refined");
       refine_focal = true;
     }
     if (!refine_focal) model_dir = held;

@@ -86,9 +86,10 @@ Mesh PoissonReconstruct(const fs::path& points_ply, const fs::path& mesh_ply,
   size_t dropped = 0;
   Mesh mesh = ReadMeshDroppingNonFinite(mesh_ply, &dropped);
   if (dropped > 0) {
-    spdlog::warn("poisson_mesher's surface had {} vertices with a non-finite coordinate: they "
-                 "and their faces are removed",
-                 dropped);
+    spdlog::warn(
+        "poisson_mesher's surface had {} vertices with a non-finite coordinate: they "
+        "and their faces are removed",
+        dropped);
   }
   return mesh;
 }

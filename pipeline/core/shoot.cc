@@ -40,6 +40,8 @@ FlashCalibration ReadFlashCalibration(const fs::path& shoot_json) {
   return calibration;
 }
 
+bool PlausibleSensorWidthMm(double width) { return width >= 1 && width <= 200; }
+
 double ReadSensorWidthMm(const fs::path& shoot_json) {
   std::error_code ec;
   if (!fs::is_regular_file(shoot_json, ec)) return 0;
@@ -49,11 +51,11 @@ double ReadSensorWidthMm(const fs::path& shoot_json) {
     return 0;
   }
   const double width = RequireNumber(*camera, "sensor_width_mm", shoot_json.string() + " (camera)");
-  // Phone sensors are ~5 mm wide, medium format ~54 mm: a value far outside is another unit.
-  if (!(width >= 1 && width <= 200)) {
-    Fail("{}: camera.sensor_width_mm is {}; expected the sensor's width in millimetres (36 for "
-         "full frame)",
-         shoot_json.string(), width);
+  if (!PlausibleSensorWidthMm(width)) {
+    Fail(
+        "{}: camera.sensor_width_mm is {}; expected the sensor's width in millimetres (36 for "
+        "full frame)",
+        shoot_json.string(), width);
   }
   return width;
 }

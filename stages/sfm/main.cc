@@ -172,9 +172,9 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"auto", "always", "never"}));
         app.add_option("--sensor-width", sensor_width_mm,
                        "Sensor width in mm (its long side), which with the EXIF focal length "
-                       "gives the focal length in pixels (default: shoot.json's "
+                       "gives the focal length in pixels (-1: shoot.json's "
                        "camera.sensor_width_mm; 0: COLMAP's guess from the EXIF)")
-            ->type_name("MM");
+            ->capture_default_str();
         app.add_option("--refine-focal", refine_focal,
                        "Focal lengths in the bundle adjustments after mapping: auto (held at "
                        "the sensor width's unless refining lowers the reprojection error by "
@@ -217,10 +217,11 @@ int main(int argc, char** argv) {
         const relume::Shoot shoot = relume::LoadShoot(shoot_dir);
         if (sensor_width_mm < 0) {
           sensor_width_mm = relume::ReadSensorWidthMm(shoot.root / "shoot.json");
-        } else if (sensor_width_mm > 0 && !(sensor_width_mm >= 1 && sensor_width_mm <= 200)) {
-          relume::Fail("--sensor-width {}: expected the sensor's width in millimetres (36 for "
-                       "full frame)",
-                       sensor_width_mm);
+        } else if (sensor_width_mm > 0 && !relume::PlausibleSensorWidthMm(sensor_width_mm)) {
+          relume::Fail(
+              "--sensor-width {}: expected the sensor's width in millimetres (36 for "
+              "full frame)",
+              sensor_width_mm);
         }
         std::vector<relume::fs::path> inputs = {shoot.images_dir, shoot.root / "shoot.json"};
         if (!import_cameras.empty()) inputs.push_back(import_cameras);

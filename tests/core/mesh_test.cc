@@ -211,9 +211,8 @@ TEST_F(MeshTest, NonFiniteVerticesAreRefusedOrDroppedWithTheirFaces) {
   ASSERT_EQ(mesh.FaceCount(), 2u);
   for (size_t f = 0; f < 2; ++f) {
     for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(mesh.positions[mesh.faces[f][k]], glm::vec3(xyz[faces[f][k]][0],
-                                                            xyz[faces[f][k]][1],
-                                                            xyz[faces[f][k]][2]));
+      EXPECT_EQ(mesh.positions[mesh.faces[f][k]],
+                glm::vec3(xyz[faces[f][k]][0], xyz[faces[f][k]][1], xyz[faces[f][k]][2]));
     }
     EXPECT_TRUE(std::isfinite(glm::length(mesh.NormalAt(f, 0.3f, 0.3f))));
   }

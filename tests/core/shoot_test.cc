@@ -29,9 +29,13 @@ TEST(ShootJson, SensorWidthIsReadOrZeroWhenAbsent) {
 }
 
 TEST(ShootJson, ABadSensorWidthIsRefusedNamingTheFile) {
-  for (const char* bad : {R"({"camera": {"sensor_width_mm": "36"}})",
-                          R"({"camera": {"sensor_width_mm": 0.036}})",
-                          R"({"camera": {"sensor_width_mm": -36}})"}) {
+  EXPECT_TRUE(PlausibleSensorWidthMm(36));
+  EXPECT_TRUE(PlausibleSensorWidthMm(5.6));
+  EXPECT_FALSE(PlausibleSensorWidthMm(0.036));  // metres
+  EXPECT_FALSE(PlausibleSensorWidthMm(36000));  // micrometres
+  for (const char* bad :
+       {R"({"camera": {"sensor_width_mm": "36"}})", R"({"camera": {"sensor_width_mm": 0.036}})",
+        R"({"camera": {"sensor_width_mm": -36}})"}) {
     const fs::path path = WriteShootJson("bad", bad);
     try {
       ReadSensorWidthMm(path);

@@ -102,12 +102,12 @@ TEST(MeshFromPhotosTest, BuildsACleanMeshWithUvsThatSeparateAccepts) {
                     dir);
   ASSERT_EQ(r.status, 0) << r.output;
 
-  r = testing::Exec("relume",
-                    {"evaluate-geometry", "--mesh", (ws / "mesh" / "mesh.ply").string(), "--truth",
-                     (suzanne / "truth").string(), "--samples", "5000", "--out",
-                     (dir / "geometry.json").string(), "--distance-ply",
-                     (dir / "distance.ply").string()},
-                    dir);
+  r = testing::Exec(
+      "relume",
+      {"evaluate-geometry", "--mesh", (ws / "mesh" / "mesh.ply").string(), "--truth",
+       (suzanne / "truth").string(), "--samples", "5000", "--out", (dir / "geometry.json").string(),
+       "--distance-ply", (dir / "distance.ply").string()},
+      dir);
   ASSERT_EQ(r.status, 0) << r.output;
   const Json geometry = ReadJsonFile(dir / "geometry.json");
   // The distance PLY: the mesh's vertices, each with its signed distance (mm) to the truth.
