@@ -5,11 +5,20 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "relume/mesh.h"
 
 namespace relume {
 
 void WriteMeshPly(const std::filesystem::path& path, const Mesh& mesh);
+
+// Binary little-endian PLY of triangles, written atomically: `vertex_properties` are the
+// header's property lines of a vertex ("property float x\n..."), `vertex_data` the packed
+// vertices in that layout, `faces` indices into them.
+void WriteTrianglePly(const std::filesystem::path& path, const std::string& comment,
+                      const std::string& vertex_properties, size_t vertex_count,
+                      const std::vector<char>& vertex_data, const std::vector<glm::uvec3>& faces);
 
 }  // namespace relume

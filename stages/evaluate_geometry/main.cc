@@ -14,10 +14,10 @@
 #include <spdlog/spdlog.h>
 
 #include "relume/error.h"
-#include "relume/files.h"
 #include "relume/json_io.h"
 #include "relume/mesh.h"
 #include "relume/mesh_distance.h"
+#include "relume/mesh_ply.h"
 #include "relume/stage.h"
 
 namespace {
@@ -55,32 +55,24 @@ std::vector<float> SignedVertexDistances(const relume::Mesh& mesh, const relume:
 // outside, saturated at `scale_mm`.
 void WriteDistancePly(const std::string& path, const relume::Mesh& mesh,
                       const std::vector<float>& distance, double scale_mm) {
-  std::string header = "ply\nformat binary_little_endian 1.0\ncomment relume signed distance, mm\n";
-  header += "element vertex " + std::to_string(mesh.positions.size()) + "\n";
-  header += "property float x\nproperty float y\nproperty float z\nproperty float quality\n";
-  header += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  header += "element face " + std::to_string(mesh.faces.size()) + "\n";
-  header += "property list uchar int vertex_indices\nend_header\n";
-  std::vector<char> data(header.begin(), header.end());
-  auto put = [&](const void* p, size_t n) {
-    const char* c = static_cast<const char*>(p);
-    data.insert(data.end(), c, c + n);
-  };
+  std::vector<char> data;
+  data.reserve(mesh.positions.size() * 19);
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     const float mm = distance[i] * 1e3f;
     const float t = std::clamp(float(std::abs(mm) / scale_mm), 0.0f, 1.0f);
     const auto fade = uint8_t(255.0f * (1.0f - t));
     const uint8_t rgb[3] = {mm > 0 ? uint8_t(255) : fade, fade, mm > 0 ? fade : uint8_t(255)};
-    put(&mesh.positions[i], 12);
-    put(&mm, 4);
-    put(rgb, 3);
+    const char* p = reinterpret_cast<const char*>(&mesh.positions[i]);
+    data.insert(data.end(), p, p + 12);
+    const char* q = reinterpret_cast<const char*>(&mm);
+    data.insert(data.end(), q, q + 4);
+    data.insert(data.end(), rgb, rgb + 3);
   }
-  const uint8_t three = 3;
-  for (const glm::uvec3& f : mesh.faces) {
-    put(&three, 1);
-    put(&f, 12);
-  }
-  relume::WriteFileAtomic(path, data.data(), data.size());
+  relume::WriteTrianglePly(path, "relume signed distance, mm",
+                           "property float x\nproperty float y\nproperty float z\n"
+                           "property float quality\nproperty uchar red\nproperty uchar green\n"
+                           "property uchar blue\n",
+                           mesh.positions.size(), data, mesh.faces);
 }
 
 }  // namespace
