@@ -20,6 +20,7 @@ struct Shoot {
   std::filesystem::path masks_dir;       // empty when the shoot has no masks
   std::vector<std::string> image_names;  // sorted
   FlashCalibration flash;
+  double sensor_width_mm = 0;  // shoot.json's camera.sensor_width_mm; 0 when absent
 
   std::filesystem::path ImagePath(const std::string& name) const;
   // The mask for an image (masks/<stem>.png), or empty when there is none.

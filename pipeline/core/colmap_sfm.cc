@@ -229,7 +229,9 @@ class Colmap {
     final_cost_px_ = -1;
     OutputSink sink(log_, [&](const std::string& line) {
       std::smatch m;
-      if (std::regex_search(line, m, kFinalCost)) final_cost_px_ = std::atof(m[1].str().c_str());
+      if (line.find("Final cost") != std::string::npos && std::regex_search(line, m, kFinalCost)) {
+        final_cost_px_ = std::atof(m[1].str().c_str());
+      }
       const auto now = std::chrono::steady_clock::now();
       if (now - last_report > std::chrono::seconds(10) && std::regex_search(line, m, kProgress)) {
         spdlog::info("  {}: {}", step, m.str());
@@ -425,16 +427,19 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
   }
   if (!staged) return {model_dir, num_models};
 
+  // Whether the bundle adjustments after mapping refine the focal length ("auto" may change it
+  // after the first).
   bool refine_focal = o.refine_focal != "never";
-  auto refine = [&](const fs::path& input, const std::string& name, bool principal_point) {
+  auto refine = [&](const fs::path& input, const std::string& name, bool focal,
+                    bool principal_point) {
     fs::path output = o.work_dir / name;
     RemoveIfPresent(output);
     fs::create_directories(output);
-    spdlog::info("  bundle adjustment of {}distortion{}", refine_focal ? "focal lengths and " : "",
+    spdlog::info("  bundle adjustment of {}distortion{}", focal ? "focal lengths and " : "",
                  principal_point ? ", with principal points" : "");
     colmap.Run("bundle adjustment",
                {"bundle_adjuster", "--input_path", input.string(), "--output_path", output.string(),
-                "--BundleAdjustment.refine_focal_length", refine_focal ? "1" : "0",
+                "--BundleAdjustment.refine_focal_length", focal ? "1" : "0",
                 "--BundleAdjustment.refine_principal_point", principal_point ? "1" : "0"});
     return output;
   };
@@ -448,30 +453,27 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
                    refine_it ? "refined" : "kept at the centre");
       if (!refine_it) return model;
     }
-    return refine(model, "principal", true);
+    return refine(model, "principal", refine_focal, true);
   };
   const fs::path mapped = model_dir;
-  model_dir = refine(mapped, "refined", false);
+  model_dir = refine(mapped, "refined", refine_focal, false);
   if (o.refine_focal == "auto" && result->focal_from_sensor_width) {
     // The focal length from the sensor width stays unless the photos clearly ask for another:
     // a lens focused close images farther behind it than its marked focal length (50 mm at
     // 0.75 m: 7 % farther), which refining lowers the reprojection error by percents.
     const double refined_error = colmap.final_cost_px();
-    refine_focal = false;
-    const fs::path held = refine(mapped, "refined_held", false);
+    const fs::path held = refine(mapped, "refined_held", false, false);
     const double held_error = colmap.final_cost_px();
     if (refined_error > 0 && held_error > 0) {
-      const bool hold = held_error <= refined_error * (1 + o.focal_hold_tolerance);
+      refine_focal = held_error > refined_error * (1 + o.focal_hold_tolerance);
       spdlog::info(
           "  refining the focal length lowers the reprojection error from {:.4f} to {:.4f} px "
           "({:.2f} %): it is {}",
           held_error, refined_error, 100 * (held_error - refined_error) / held_error,
-          hold ? "held at the sensor width's" : "refined");
-      refine_focal = !hold;
+          refine_focal ? "refined" : "held at the sensor width's");
     } else {
       spdlog::info(
           "  COLMAP reported no reprojection error to compare: the focal length is refined");
-      refine_focal = true;
     }
     if (!refine_focal) model_dir = held;
   }
@@ -502,7 +504,7 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
     return {with_principal_point(model_dir), num_models};
   }
   if (ReadColmapModel(continued).cameras.cameras.size() > registered) {
-    model_dir = refine(continued, "final", false);
+    model_dir = refine(continued, "final", refine_focal, false);
   }
   return {with_principal_point(model_dir), num_models};
 }

@@ -341,7 +341,6 @@ Mesh ReadMeshDroppingNonFinite(const fs::path& path, size_t* dropped) {
   constexpr uint32_t kGone = ~0u;
   std::vector<uint32_t> remap(mesh.positions.size(), kGone);
   std::vector<glm::vec3> kept;
-  kept.reserve(mesh.positions.size());
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     if (!Finite(mesh.positions[i])) continue;
     remap[i] = uint32_t(kept.size());
@@ -349,32 +348,32 @@ Mesh ReadMeshDroppingNonFinite(const fs::path& path, size_t* dropped) {
   }
   const size_t removed = mesh.positions.size() - kept.size();
   if (dropped != nullptr) *dropped = removed;
-  if (removed > 0) {
-    const bool uvs = mesh.HasUVs();
-    Mesh out;
-    out.positions = std::move(kept);
-    for (size_t f = 0; f < mesh.faces.size(); ++f) {
-      glm::uvec3 face;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = mesh.faces[f][k];
-        if (v >= remap.size()) {
-          Fail("mesh {}: face {} uses vertex {} but there are {} vertices", path.string(), f, v,
-               remap.size());
-        }
-        face[k] = remap[v];
-      }
-      if (face[0] == kGone || face[1] == kGone || face[2] == kGone) continue;
-      out.faces.push_back(face);
-      if (uvs) {
-        for (int k = 0; k < 3; ++k) out.corner_uvs.push_back(mesh.corner_uvs[3 * f + k]);
-      }
-    }
-    // The normals beside a removed vertex were averaged with its faces: computed again.
-    out.ComputeNormals();
-    mesh = std::move(out);
+  if (removed == 0) {
+    mesh.Check(path.string());
+    return mesh;
   }
-  mesh.Check(path.string());
-  return mesh;
+  Mesh out;
+  out.positions = std::move(kept);
+  for (size_t f = 0; f < mesh.faces.size(); ++f) {
+    glm::uvec3 face;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = mesh.faces[f][k];
+      if (v >= remap.size()) {
+        Fail("mesh {}: face {} uses vertex {} but there are {} vertices", path.string(), f, v,
+             remap.size());
+      }
+      face[k] = remap[v];
+    }
+    if (face[0] == kGone || face[1] == kGone || face[2] == kGone) continue;
+    out.faces.push_back(face);
+    if (mesh.HasUVs()) {
+      for (int k = 0; k < 3; ++k) out.corner_uvs.push_back(mesh.corner_uvs[3 * f + k]);
+    }
+  }
+  // The normals beside a removed vertex were averaged with its faces: computed again.
+  out.ComputeNormals();
+  out.Check(path.string());
+  return out;
 }
 
 void WriteMeshObj(const fs::path& path, const Mesh& mesh) {

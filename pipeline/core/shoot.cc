@@ -84,6 +84,7 @@ Shoot LoadShoot(const fs::path& root) {
     Fail("{}: missing; it gives the flash offset and calibrated intensity", shoot_json.string());
   }
   shoot.flash = ReadFlashCalibration(shoot_json);
+  shoot.sensor_width_mm = ReadSensorWidthMm(shoot_json);
   return shoot;
 }
 

@@ -216,7 +216,7 @@ int main(int argc, char** argv) {
         stray_cameras.Check();
         const relume::Shoot shoot = relume::LoadShoot(shoot_dir);
         if (sensor_width_mm < 0) {
-          sensor_width_mm = relume::ReadSensorWidthMm(shoot.root / "shoot.json");
+          sensor_width_mm = shoot.sensor_width_mm;
         } else if (sensor_width_mm > 0 && !relume::PlausibleSensorWidthMm(sensor_width_mm)) {
           relume::Fail(
               "--sensor-width {}: expected the sensor's width in millimetres (36 for "
