@@ -1,10 +1,10 @@
 // Fitting a reconstructed surface to the masks' silhouettes. Stereo is weakest where the
 // surface turns away from the camera, and Poisson closes the surface a little inside there:
 // the reconstructed mesh of suzanne_dielectric covers 0.65 % less of its masks than the
-// object does, with the truth's cameras. Where a vertex lies on a view's contour generator
-// (its normal perpendicular to the ray), its projection belongs on the mask's edge; the
-// signed distance to that edge, in pixels, times depth / focal length is how far it must move
-// along its normal.
+// object does, with the truth's cameras. Near a view's contour generator (the normal
+// perpendicular to the ray), the mesh's rendered silhouette edge belongs on the mask's: the
+// signed distance between the two edges at a vertex's projection, in pixels, times depth /
+// focal length is how far the vertex must move along its normal.
 #pragma once
 
 #include <cstddef>

@@ -1,7 +1,6 @@
 #include "relume/mesh_silhouette.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 
 #include <tbb/parallel_for.h>
@@ -14,11 +13,11 @@
 namespace relume {
 namespace {
 
-// Signed distance (pixels) from each pixel centre to the mask's edge, which lies half a pixel
-// beyond the last pixel inside: positive outside, negative inside.
-cv::Mat SignedEdgeDistance(const SilhouetteView& v) {
-  const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
-  const cv::Mat in(h, w, CV_8U, const_cast<uint8_t*>(v.inside.data()));
+// Signed distance (pixels) from each pixel centre to the edge of a w × h coverage image (1 =
+// inside), which lies half a pixel beyond the last pixel inside: positive outside, negative
+// inside.
+cv::Mat SignedEdgeDistance(const uint8_t* coverage, int w, int h) {
+  const cv::Mat in(h, w, CV_8U, const_cast<uint8_t*>(coverage));
   cv::Mat outside = in == 0, inside = in != 0, to_inside, to_outside;
   cv::distanceTransform(outside, to_inside, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // 0 inside
   cv::distanceTransform(inside, to_outside, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // 0 outside
@@ -31,6 +30,24 @@ cv::Mat SignedEdgeDistance(const SilhouetteView& v) {
     }
   }
   return signed_distance;
+}
+
+// Which pixels of a view the mesh covers (the ray through the pixel centre meets it). With
+// `mask_distance`, only the pixels within `band` of the mask's edge are traced; the others
+// keep the mask's value.
+std::vector<uint8_t> RenderCoverage(const RayScene& scene, const SilhouetteView& v,
+                                    const cv::Mat* mask_distance = nullptr, float band = 0) {
+  const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
+  std::vector<uint8_t> covered(v.inside);
+  const glm::vec3 origin(v.camera.Center());
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      if (mask_distance != nullptr && std::abs(mask_distance->at<float>(y, x)) > band) continue;
+      covered[size_t(y) * w + x] =
+          scene.Occluded(origin, glm::vec3(v.camera.PixelRay({x + 0.5, y + 0.5})), 0.0f, 1e30f);
+    }
+  });
+  return covered;
 }
 
 float Bilinear(const cv::Mat& m, double x, double y) {
@@ -63,25 +80,15 @@ SilhouetteAgreement MeasureSilhouettes(const Mesh& mesh, const std::vector<Silho
   SilhouetteAgreement a;
   if (views.empty() || mesh.faces.empty()) return a;
   const RayScene scene(mesh);
-  std::atomic<size_t> inside{0}, missed{0}, extra{0};
+  size_t inside = 0, missed = 0, extra = 0;
   for (size_t i = 0; i < views.size(); i += std::max<size_t>(view_step, 1)) {
-    const SilhouetteView& v = views[i];
-    const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
-    const glm::vec3 origin(v.camera.Center());
-    tbb::parallel_for(0, h, [&](int y) {
-      size_t in = 0, miss = 0, out = 0;
-      for (int x = 0; x < w; ++x) {
-        const bool mask = v.inside[size_t(y) * w + x] != 0;
-        const bool hit =
-            scene.Intersect(origin, glm::vec3(v.camera.PixelRay({x + 0.5, y + 0.5}))).hit;
-        in += mask;
-        miss += mask && !hit;
-        out += !mask && hit;
-      }
-      inside += in;
-      missed += miss;
-      extra += out;
-    });
+    const std::vector<uint8_t> covered = RenderCoverage(scene, views[i]);
+    for (size_t k = 0; k < covered.size(); ++k) {
+      const bool mask = views[i].inside[k] != 0;
+      inside += mask;
+      missed += mask && covered[k] == 0;
+      extra += !mask && covered[k] != 0;
+    }
   }
   if (inside > 0) {
     a.missed = double(missed) / double(inside);
@@ -158,14 +165,17 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
   SilhouetteFitReport report;
   if (options.iterations == 0 || views.empty() || mesh->faces.empty()) return report;
   std::vector<cv::Mat> distance(views.size());
-  tbb::parallel_for(size_t(0), views.size(),
-                    [&](size_t i) { distance[i] = SignedEdgeDistance(views[i]); });
+  tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
+    const Intrinsics& k = views[i].camera.intrinsics;
+    distance[i] = SignedEdgeDistance(views[i].inside.data(), k.width, k.height);
+  });
   const VertexRings rings = BuildVertexRings(*mesh);
   const size_t n = mesh->positions.size();
   const double sin_grazing = std::sin(options.grazing_deg * M_PI / 180);
   std::vector<glm::dvec3> centres(views.size());
   for (size_t i = 0; i < views.size(); ++i) centres[i] = views[i].camera.Center();
-  std::vector<double> num(n), den(n);
+  std::vector<double> num(n), den(n), offset_abs(n);
+  std::vector<uint32_t> offset_count(n);
   std::vector<glm::vec3> normal(n, glm::vec3(0.0f));
   for (int it = 0; it < options.iterations; ++it) {
     // The mesh shares its vertices (no UV seams yet): every corner of a vertex holds the
@@ -181,43 +191,55 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
       edge = std::max(
           edge, glm::length(mesh->positions[rings.ring[rings.start[v]]] - mesh->positions[v]));
     }
-    std::atomic<size_t> contour{0};
-    std::atomic<double> offset_sum{0};
-    tbb::parallel_for(size_t(0), n, [&](size_t v) {
-      num[v] = den[v] = 0;
-      if (rings.boundary[v]) return;
-      const glm::dvec3 p(mesh->positions[v]), nv(normal[v]);
-      double sum_abs = 0, count = 0;
-      for (size_t i = 0; i < views.size(); ++i) {
-        const Camera& cam = views[i].camera;
-        const glm::dvec3& centre = centres[i];
+    // A vertex near a view's contour generator projects inside the mesh's own silhouette
+    // unless it is the outermost one there (by R·(1 − cos a) for a normal a off grazing): the
+    // offset to move by is between the mesh's rendered edge and the mask's, both measured at
+    // the vertex's projection. Measured from the vertex itself, it grew a sphere that matched
+    // its masks by 0.06 % of its radius each iteration.
+    std::fill(num.begin(), num.end(), 0.0);
+    std::fill(den.begin(), den.end(), 0.0);
+    std::fill(offset_abs.begin(), offset_abs.end(), 0.0);
+    std::fill(offset_count.begin(), offset_count.end(), 0u);
+    const float band = float(options.max_offset_px) + 3;
+    for (size_t i = 0; i < views.size(); ++i) {
+      const Camera& cam = views[i].camera;
+      const glm::dvec3& centre = centres[i];
+      const std::vector<uint8_t> covered = RenderCoverage(scene, views[i], &distance[i], band);
+      const cv::Mat mesh_distance =
+          SignedEdgeDistance(covered.data(), cam.intrinsics.width, cam.intrinsics.height);
+      tbb::parallel_for(size_t(0), n, [&](size_t v) {
+        if (rings.boundary[v]) return;
+        const glm::dvec3 p(mesh->positions[v]), nv(normal[v]);
         const double range = glm::length(p - centre);
         const glm::dvec3 ray = (p - centre) / range;
         const double grazing = std::abs(glm::dot(ray, nv));
-        if (grazing > sin_grazing) continue;
+        if (grazing > sin_grazing) return;
         glm::dvec2 pixel;
         double depth = 0;
-        if (!cam.Project(p, &pixel, &depth)) continue;
-        const double s = Bilinear(distance[i], pixel.x, pixel.y);
-        if (std::abs(s) > options.max_offset_px) continue;
+        if (!cam.Project(p, &pixel, &depth)) return;
+        const double to_mask = Bilinear(distance[i], pixel.x, pixel.y);
+        if (std::abs(to_mask) > options.max_offset_px) return;
+        const double s = to_mask - Bilinear(mesh_distance, pixel.x, pixel.y);
+        if (std::abs(s) > options.max_offset_px) return;
         if (scene.Occluded(glm::vec3(centre), glm::vec3(ray), 0.0f, float(range) - 2 * edge)) {
-          continue;
+          return;
         }
         // Moving along the normal (perpendicular to the ray here) by t moves the projection
         // by t·f/depth pixels towards the outside of the silhouette.
         const double weight = 1 - grazing / sin_grazing;
         num[v] += weight * (-s * depth / cam.intrinsics.fx);
         den[v] += weight;
-        sum_abs += std::abs(s);
-        ++count;
-      }
-      if (count > 0) {
-        ++contour;
-        double seen = offset_sum.load();
-        while (!offset_sum.compare_exchange_weak(seen, seen + sum_abs / count)) {
-        }
-      }
-    });
+        offset_abs[v] += std::abs(s);
+        ++offset_count[v];
+      });
+    }
+    size_t contour = 0;
+    double offset_sum = 0;
+    for (size_t v = 0; v < n; ++v) {
+      if (offset_count[v] == 0) continue;
+      ++contour;
+      offset_sum += offset_abs[v] / offset_count[v];
+    }
     if (it == 0 && contour > 0) report.mean_offset_px = offset_sum / double(contour);
     report.contour_vertices = contour;
     const std::vector<double> move = options.falloff_rings > 0

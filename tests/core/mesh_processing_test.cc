@@ -328,6 +328,21 @@ TEST(MeshSilhouetteTest, AShrunkSphereGrowsBackToItsMasks) {
   EXPECT_THROW(FitToSilhouettes(&small, views, options), Error);
 }
 
+TEST(MeshSilhouetteTest, ASphereOnItsMasksStaysThere) {
+  // Vertices near a contour but not outermost on it project inside the silhouette: measured
+  // from the vertices, ten iterations grew this sphere by 0.29 % and 0.44 % of its masks' area.
+  const double r = 0.1;
+  const std::vector<SilhouetteView> views = SphereSilhouettes(r);
+  Mesh sphere = Sphere(float(r), glm::vec3(0), 80, 160);
+  SilhouetteFitOptions options;
+  options.iterations = 10;
+  FitToSilhouettes(&sphere, views, options);
+  EXPECT_NEAR(MeanRadius(sphere), r, 2e-4 * r);
+  const SilhouetteAgreement after = MeasureSilhouettes(sphere, views, 1);
+  EXPECT_LT(after.missed, 1e-4);
+  EXPECT_LT(after.extra, 1e-4);
+}
+
 // The largest difference in distance from the origin between the two ends of an edge.
 double LargestRadialStep(const Mesh& m) {
   double step = 0;
