@@ -182,6 +182,7 @@ void MeshFromPhotos(const Options& o) {
                                    {"bilateral_sigma_r", o.bilateral.sigma_r},
                                    {"silhouette_fit_iterations", o.silhouette_fit.iterations},
                                    {"silhouette_fit_spread", o.silhouette_fit.spread_steps},
+                                   {"silhouette_fit_grazing_deg", o.silhouette_fit.grazing_deg},
                                    {"silhouette_fit_falloff", o.silhouette_fit.falloff_rings},
                                    {"faces", o.target_faces},
                                    {"atlas_cone_deg", o.atlas.max_cone_deg}};
@@ -442,6 +443,10 @@ int main(int argc, char** argv) {
         app.add_option("--silhouette-fit", o.silhouette_fit.iterations,
                        "Iterations moving contour vertices onto the masks' edges (0: none)")
             ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--silhouette-grazing", o.silhouette_fit.grazing_deg,
+                       "A vertex is on a view's contour when its normal is within this many "
+                       "degrees of perpendicular to the ray")
             ->capture_default_str();
         app.add_option("--silhouette-spread", o.silhouette_fit.spread_steps,
                        "One-ring averaging steps that carry a contour vertex's move to its "
