@@ -17,7 +17,7 @@ namespace relume {
 
 struct SilhouetteFitOptions {
   int iterations = 0;          // 0 leaves the mesh as it is
-  double grazing_deg = 4;      // on a contour: normal within this of perpendicular to the ray
+  double grazing_deg = 8;      // on a contour: normal within this of perpendicular to the ray
   double max_offset_px = 2.5;  // farther off the edge: another contour (an ear before a head)
   int spread_steps = 2;        // one-ring averaging steps that carry a move to the neighbours
   double step = 0.8;           // share of the measured offset moved per iteration
@@ -25,7 +25,9 @@ struct SilhouetteFitOptions {
   // vertices' and falls off over about this many rings (a screened membrane). 0: by
   // `spread_steps` averaging steps instead, a plateau that ends in a step, whose lumps turned
   // suzanne's highlights to stripes (from its photos, key light 35.3 dB against 36.3 at 4).
-  double falloff_rings = 4;
+  // 8 rings and 8° above, once the offsets were measured at the mesh's edge: suzanne's key
+  // light 38.6 dB against 38.0 at 4 and 4°, torus_metal's Chamfer 0.36 mm against 0.40.
+  double falloff_rings = 8;
   void Check() const;
 };
 
