@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "relume/mesh.h"
+#include "relume/mesh_smoothing.h"
 #include "relume/mvs_contours.h"
 
 namespace relume {
@@ -45,5 +46,21 @@ struct SilhouetteFitReport {
 };
 SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteView>& views,
                                      const SilhouetteFitOptions& options);
+
+// The surface's last refinement (the mesh stage's step 6): with views, the silhouette fit
+// between two passes of bilateral normal filtering and Taubin smoothing (without views, or
+// `!smooth_before_fit`, one pass, after it). Fitted unsmoothed, a lumpy surface's
+// outermost bumps set its silhouette and the valleys between them stay inside: a noisy sphere
+// 1.5 % too small ends 0.72 % small, 0.12 % when smoothed before the fit as well (the test);
+// torus_metal from its photos: underside 0.6 -> 0.5 mm inside the truth, normals 3.9 -> 3.3°.
+struct SurfaceRefinementOptions {
+  BilateralNormalOptions bilateral{5, 10, 0.2f};
+  TaubinOptions smoothing{20};
+  SilhouetteFitOptions silhouette_fit{5};
+  bool smooth_before_fit = true;  // the filters run before the fit too (with views)
+  void Check() const;
+};
+SilhouetteFitReport RefineSurface(Mesh* mesh, const std::vector<SilhouetteView>& views,
+                                  const SurfaceRefinementOptions& options);
 
 }  // namespace relume

@@ -253,4 +253,26 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
   return report;
 }
 
+void SurfaceRefinementOptions::Check() const {
+  bilateral.Check();
+  smoothing.Check();
+  silhouette_fit.Check();
+}
+
+SilhouetteFitReport RefineSurface(Mesh* mesh, const std::vector<SilhouetteView>& views,
+                                  const SurfaceRefinementOptions& options) {
+  options.Check();
+  const auto smooth = [&] {
+    FilterNormalsBilateral(mesh, options.bilateral);
+    SmoothTaubin(mesh, options.smoothing);
+  };
+  SilhouetteFitReport report;
+  if (!views.empty() && options.silhouette_fit.iterations > 0) {
+    if (options.smooth_before_fit) smooth();
+    report = FitToSilhouettes(mesh, views, options.silhouette_fit);
+  }
+  smooth();
+  return report;
+}
+
 }  // namespace relume

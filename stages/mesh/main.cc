@@ -55,11 +55,11 @@ struct Options {
   size_t max_hole_edges = 200;
   // Measured on the synthetic shoots from their photos (README, Mesh from photos): normals
   // 3.7 -> 2.9 deg mean (suzanne) and 6.0 -> 4.6 (torus), the Chamfer distance unchanged.
-  relume::TaubinOptions smoothing{20};
-  relume::BilateralNormalOptions bilateral{5, 10, 0.2f};
-  // suzanne from its photos: flash 30.5 -> 32.4 dB, softbox 27.3 -> 30.4 (README); its moves
-  // carried off the contours as a smooth field, 32.8 -> 33.4 and 30.9 -> 31.3.
-  relume::SilhouetteFitOptions silhouette_fit{5};
+  // The silhouette fit, suzanne from its photos: flash 30.5 -> 32.4 dB, softbox 27.3 -> 30.4
+  // (README); its moves carried off the contours as a smooth field, 32.8 -> 33.4 and 30.9 ->
+  // 31.3. Smoothing (Taubin's 20 steps, bilateral 5 and 10 steps at 0.2) before it as well
+  // as after: README, "Smoothing before the silhouette fit".
+  relume::SurfaceRefinementOptions refinement;
   size_t target_faces = 100000;
   relume::UvAtlasOptions atlas;
 };
@@ -140,7 +140,7 @@ void MeshFromPhotos(const Options& o) {
         "building the surface from the photos needs the shoot folder: relume_mesh "
         "SHOOT --workspace WS (or pass --import-mesh FILE)");
   }
-  o.silhouette_fit.Check();  // before minutes of stereo, not after
+  o.refinement.Check();  // before minutes of stereo, not after
   const relume::Shoot shoot = relume::LoadShoot(o.shoot);
   const relume::fs::path sfm = relume::fs::path(o.workspace) / "sfm";
   if (!relume::fs::exists(sfm / "cameras.json")) {
@@ -151,41 +151,43 @@ void MeshFromPhotos(const Options& o) {
   const bool hull_trims = !shoot.masks_dir.empty() && !o.trim_inside_hull;
   relume::PoissonOptions poisson = o.poisson;
   if (poisson.trim < 0 && hull_trims) poisson.trim = 0;
-  const relume::Json parameters = {{"import_mesh", false},
-                                   {"max_image_size", o.views.max_image_size},
-                                   {"max_views", o.views.max_views},
-                                   {"neighbours", o.views.num_neighbours},
-                                   {"window_radius", o.patchmatch.window_radius},
-                                   {"window_step", o.patchmatch.window_step},
-                                   {"iterations", o.patchmatch.iterations},
-                                   {"max_cost", o.patchmatch.max_cost},
-                                   {"min_consistent", o.fusion.min_consistent},
-                                   {"voxel_size", o.fusion.voxel_size},
-                                   {"min_visible_fraction", o.fusion.min_visible_fraction},
-                                   {"contour_points", o.contour_points},
-                                   {"contour_step", o.contours.pixel_step},
-                                   {"contour_interval_voxels", o.contours.max_interval_voxels},
-                                   {"contour_fill_voxels", o.contours.fill_radius_voxels},
-                                   {"object_region", o.object_region},
-                                   {"region_margin", o.region_margin},
-                                   {"poisson_depth", o.poisson.depth},
-                                   {"poisson_trim", o.poisson.trim},
-                                   {"poisson_trim_used", poisson.DensityTrim()},
-                                   {"trim_distance_voxels", o.trim_distance_voxels},
-                                   {"trim_inside_hull", o.trim_inside_hull},
-                                   {"hull_margin_voxels", o.hull_margin_voxels},
-                                   {"max_hole_edges", o.max_hole_edges},
-                                   {"min_component_ratio", o.min_component_ratio},
-                                   {"smooth_iterations", o.smoothing.iterations},
-                                   {"bilateral_iterations", o.bilateral.normal_iterations},
-                                   {"bilateral_vertex_iterations", o.bilateral.vertex_iterations},
-                                   {"bilateral_sigma_r", o.bilateral.sigma_r},
-                                   {"silhouette_fit_iterations", o.silhouette_fit.iterations},
-                                   {"silhouette_fit_spread", o.silhouette_fit.spread_steps},
-                                   {"silhouette_fit_grazing_deg", o.silhouette_fit.grazing_deg},
-                                   {"silhouette_fit_falloff", o.silhouette_fit.falloff_rings},
-                                   {"faces", o.target_faces},
-                                   {"atlas_cone_deg", o.atlas.max_cone_deg}};
+  const relume::Json parameters = {
+      {"import_mesh", false},
+      {"max_image_size", o.views.max_image_size},
+      {"max_views", o.views.max_views},
+      {"neighbours", o.views.num_neighbours},
+      {"window_radius", o.patchmatch.window_radius},
+      {"window_step", o.patchmatch.window_step},
+      {"iterations", o.patchmatch.iterations},
+      {"max_cost", o.patchmatch.max_cost},
+      {"min_consistent", o.fusion.min_consistent},
+      {"voxel_size", o.fusion.voxel_size},
+      {"min_visible_fraction", o.fusion.min_visible_fraction},
+      {"contour_points", o.contour_points},
+      {"contour_step", o.contours.pixel_step},
+      {"contour_interval_voxels", o.contours.max_interval_voxels},
+      {"contour_fill_voxels", o.contours.fill_radius_voxels},
+      {"object_region", o.object_region},
+      {"region_margin", o.region_margin},
+      {"poisson_depth", o.poisson.depth},
+      {"poisson_trim", o.poisson.trim},
+      {"poisson_trim_used", poisson.DensityTrim()},
+      {"trim_distance_voxels", o.trim_distance_voxels},
+      {"trim_inside_hull", o.trim_inside_hull},
+      {"hull_margin_voxels", o.hull_margin_voxels},
+      {"max_hole_edges", o.max_hole_edges},
+      {"min_component_ratio", o.min_component_ratio},
+      {"smooth_iterations", o.refinement.smoothing.iterations},
+      {"bilateral_iterations", o.refinement.bilateral.normal_iterations},
+      {"bilateral_vertex_iterations", o.refinement.bilateral.vertex_iterations},
+      {"bilateral_sigma_r", o.refinement.bilateral.sigma_r},
+      {"silhouette_fit_iterations", o.refinement.silhouette_fit.iterations},
+      {"silhouette_fit_spread", o.refinement.silhouette_fit.spread_steps},
+      {"silhouette_fit_grazing_deg", o.refinement.silhouette_fit.grazing_deg},
+      {"silhouette_fit_falloff", o.refinement.silhouette_fit.falloff_rings},
+      {"smooth_before_fit", o.refinement.smooth_before_fit},
+      {"faces", o.target_faces},
+      {"atlas_cone_deg", o.atlas.max_cone_deg}};
   std::vector<relume::fs::path> inputs = {shoot.images_dir, sfm};
   if (!shoot.masks_dir.empty()) inputs.push_back(shoot.masks_dir);
   relume::StageRun run(o.workspace, "mesh", parameters, inputs);
@@ -311,10 +313,7 @@ void MeshFromPhotos(const Options& o) {
   // few steps (on Poisson's far finer mesh they sit at Taubin's pass band).
   if (!silhouettes.empty()) {
     const relume::SilhouetteAgreement before = relume::MeasureSilhouettes(mesh, silhouettes);
-    const relume::SilhouetteFitReport fit =
-        relume::FitToSilhouettes(&mesh, silhouettes, o.silhouette_fit);
-    relume::FilterNormalsBilateral(&mesh, o.bilateral);
-    relume::SmoothTaubin(&mesh, o.smoothing);
+    const relume::SilhouetteFitReport fit = relume::RefineSurface(&mesh, silhouettes, o.refinement);
     const relume::SilhouetteAgreement after = relume::MeasureSilhouettes(mesh, silhouettes);
     spdlog::info(
         "silhouettes: the mesh misses {:.2f}% of the masks' pixels and covers {:.2f}% more "
@@ -325,8 +324,7 @@ void MeshFromPhotos(const Options& o) {
     summary["silhouette_missed"] = after.missed;
     summary["silhouette_extra"] = after.extra;
   } else {
-    relume::FilterNormalsBilateral(&mesh, o.bilateral);
-    relume::SmoothTaubin(&mesh, o.smoothing);
+    relume::RefineSurface(&mesh, {}, o.refinement);
   }
   summary["trimmed_faces"] = trimmed;
   summary["unsupported_faces_in_hull"] = kept_in_hull.load();
@@ -436,37 +434,39 @@ int main(int argc, char** argv) {
                        "(voxels)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-        app.add_option("--smooth-iterations", o.smoothing.iterations,
+        app.add_option("--smooth-iterations", o.refinement.smoothing.iterations,
                        "Taubin λ|μ smoothing steps after decimation (0: none)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-        app.add_option("--silhouette-fit", o.silhouette_fit.iterations,
+        app.add_option("--silhouette-fit", o.refinement.silhouette_fit.iterations,
                        "Iterations moving contour vertices onto the masks' edges (0: none)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-        app.add_option("--silhouette-grazing", o.silhouette_fit.grazing_deg,
+        app.add_option("--silhouette-grazing", o.refinement.silhouette_fit.grazing_deg,
                        "A vertex is on a view's contour when its normal is within this many "
                        "degrees of perpendicular to the ray")
             ->capture_default_str();
-        app.add_option("--silhouette-spread", o.silhouette_fit.spread_steps,
+        app.add_option("--silhouette-spread", o.refinement.silhouette_fit.spread_steps,
                        "One-ring averaging steps that carry a contour vertex's move to its "
                        "neighbours")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         app.add_option(
-               "--silhouette-falloff", o.silhouette_fit.falloff_rings,
+               "--silhouette-falloff", o.refinement.silhouette_fit.falloff_rings,
                "Carry the contour vertices' moves off the contours as a smooth field falling "
                "off over about this many rings (0: --silhouette-spread's plateau)")
             ->capture_default_str();
-        app.add_option("--bilateral-iterations", o.bilateral.normal_iterations,
+        app.add_flag("!--no-smooth-before-fit", o.refinement.smooth_before_fit,
+                     "Smooth the surface only after the silhouette fit, not before it too");
+        app.add_option("--bilateral-iterations", o.refinement.bilateral.normal_iterations,
                        "Bilateral face-normal filtering steps after decimation (0: none)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-        app.add_option("--bilateral-vertex-iterations", o.bilateral.vertex_iterations,
+        app.add_option("--bilateral-vertex-iterations", o.refinement.bilateral.vertex_iterations,
                        "Vertex updates that follow the filtered normals")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
-        app.add_option("--bilateral-sigma-r", o.bilateral.sigma_r,
+        app.add_option("--bilateral-sigma-r", o.refinement.bilateral.sigma_r,
                        "Bilateral filter's normal-difference width (|n_i - n_j|)")
             ->capture_default_str();
       },

@@ -406,5 +406,35 @@ TEST(MeshPlyTest, RoundTripKeepsFacesAndUvs) {
   }
 }
 
+TEST(MeshSilhouetteTest, ALumpySurfaceIsSmoothedBeforeItIsFitted) {
+  // Stereo's bumps (0.8 mm here) on a surface 1.5 % small: fitted as they are, the outermost
+  // bumps meet the masks' edges and the valleys between them stay inside.
+  const double r = 0.1;
+  const std::vector<SilhouetteView> views = SphereSilhouettes(r);
+  const Mesh exact = Sphere(float(r), glm::vec3(0), 80, 160);
+  const Mesh small = Sphere(float(0.985 * r), glm::vec3(0), 80, 160);
+  const Mesh lumpy = RadialNoise(small, 0.0008f, 11);
+  SurfaceRefinementOptions options;
+  options.smooth_before_fit = false;
+  Mesh fitted_lumpy = lumpy;
+  RefineSurface(&fitted_lumpy, views, options);
+  options.smooth_before_fit = true;
+  Mesh fitted_smooth = lumpy;
+  const SilhouetteFitReport report = RefineSurface(&fitted_smooth, views, options);
+  EXPECT_GT(report.contour_vertices, lumpy.positions.size() / 10);
+  EXPECT_LT(MeanRadius(fitted_lumpy), 0.995 * r);
+  EXPECT_NEAR(MeanRadius(fitted_smooth), r, 0.002 * r);
+  const double chamfer_lumpy = MeasureChamfer(fitted_lumpy, exact, 20000).chamfer;
+  EXPECT_LT(MeasureChamfer(fitted_smooth, exact, 20000).chamfer, 0.3 * chamfer_lumpy);
+  EXPECT_LT(MeasureSilhouettes(fitted_smooth, views, 1).missed, 0.003);
+  // Without views (no masks) it only smooths.
+  Mesh smoothed = lumpy;
+  EXPECT_EQ(RefineSurface(&smoothed, {}, options).contour_vertices, 0u);
+  EXPECT_LT(MeasureChamfer(smoothed, small, 20000).normal_deg_a_to_b.mean,
+            0.5 * MeasureChamfer(lumpy, small, 20000).normal_deg_a_to_b.mean);
+  options.smoothing.iterations = -1;
+  EXPECT_THROW(RefineSurface(&smoothed, views, options), Error);
+}
+
 }  // namespace
 }  // namespace relume
