@@ -41,6 +41,10 @@ struct ContourOptions {
   // stays within a pixel of it for ~2·sqrt(2·R·pixel): centimetres. But that error lies
   // along the ray, in the tangent plane; the midpoint is within ~0.15 mm of torus_metal.
   double max_interval_voxels = 40;
+  // Gaps up to this long between two stretches of a ray inside the visual hull are closed. A
+  // grazing ray runs along the hull's boundary, and the other masks' pixel staircases let it
+  // out and in again: on torus_metal's rig 60 % of the rays, nearly all gaps 1-4 voxels.
+  double max_gap_voxels = 4;
   // Added only where no fused point is this close. On the truth rigs the silhouette points
   // are as accurate as stereo's (0.15 mm median): at a third of a voxel all but duplicates go
   // in (torus_metal 0.57 -> 0.54 mm Chamfer against 2 voxels; suzanne from photos 0.64 -> 0.62).
@@ -52,6 +56,8 @@ struct ContourResult {
   OrientedPoints points;  // one per voxel, normals outward
   size_t rays = 0;        // boundary rays cast
   size_t confined = 0;    // of those, with one hull segment short enough
+  size_t crossing = 0;    // rejected: the ray enters the visual hull more than once
+  size_t too_long = 0;    // rejected: its one hull segment is longer than the limit
   size_t added = 0;       // points that filled a gap in the fused points
 };
 

@@ -19,6 +19,7 @@ void ContourOptions::Check() const {
   if (pixel_step < 1) Fail("contours: the pixel step must be at least 1, not {}", pixel_step);
   if (!(max_interval_voxels > 0)) Fail("contours: the longest hull segment must be positive");
   if (!(fill_radius_voxels > 0)) Fail("contours: the fill radius must be positive");
+  if (!(max_gap_voxels >= 0)) Fail("contours: the longest gap inside a hull segment must be >= 0");
 }
 
 std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet& cameras,
@@ -76,8 +77,9 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
   ContourResult result;
   // Per view, then merged in view order: the same points in the same order on every run.
   std::vector<std::vector<std::pair<VoxelKey, Sum>>> per_view(views.size());
-  std::atomic<size_t> rays{0}, confined{0};
-  const double step = 0.5 * voxel, max_interval = options.max_interval_voxels * voxel;
+  std::atomic<size_t> rays{0}, confined{0}, crossing{0}, too_long{0};
+  const double step = 0.5 * voxel, max_interval = options.max_interval_voxels * voxel,
+               max_gap = options.max_gap_voxels * voxel;
   tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
     const SilhouetteView& v = views[i];
     const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
@@ -110,16 +112,33 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
         ++rays;
         // The ray's stretches inside the other views' masks, between the view's depth range.
         const double t0 = v.depth_min / along, t1 = v.depth_max / along;
-        int segments = 0;
-        double first = 0, last = 0;  // the (first) segment's ends
+        std::vector<std::pair<double, double>> stretches;
         bool inside = false;
-        for (double t = t0; t <= t1 + step && segments <= 1; t += step) {
-          const bool now = t <= t1 && InVisualHull(views, centre + t * ray, i);
-          if (now && !inside && ++segments == 1) first = t;
-          if (!now && inside) last = t - step;
+        for (double t = t0; t <= t1; t += step) {
+          const bool now = InVisualHull(views, centre + t * ray, i);
+          if (now && !inside) stretches.push_back({t, t});
+          if (now) stretches.back().second = t;
           inside = now;
         }
-        if (segments != 1 || last - first > max_interval) continue;
+        // A grazing ray runs along the hull's boundary, and the other masks' pixel staircases
+        // let it out and in again there: gaps that short are one stretch.
+        std::vector<std::pair<double, double>> segments;
+        for (const auto& stretch : stretches) {
+          if (!segments.empty() && stretch.first - segments.back().second <= max_gap) {
+            segments.back().second = stretch.second;
+          } else {
+            segments.push_back(stretch);
+          }
+        }
+        if (segments.size() != 1) {
+          crossing += segments.size() > 1;
+          continue;
+        }
+        const double first = segments[0].first, last = segments[0].second;
+        if (last - first > max_interval) {
+          ++too_long;
+          continue;
+        }
         ++confined;
         const glm::dvec3 point = centre + 0.5 * (first + last) * ray;
         // The normal: perpendicular to the ray, towards the image-plane outward direction.
@@ -147,6 +166,8 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
   }
   result.rays = rays;
   result.confined = confined;
+  result.crossing = crossing;
+  result.too_long = too_long;
   const PointGrid grid(fused.positions, float(voxel));
   const float radius = float(options.fill_radius_voxels * voxel);
   for (const auto& [key, sum] : voxels) {

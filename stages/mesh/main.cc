@@ -166,6 +166,7 @@ void MeshFromPhotos(const Options& o) {
       {"contour_points", o.contour_points},
       {"contour_step", o.contours.pixel_step},
       {"contour_interval_voxels", o.contours.max_interval_voxels},
+      {"contour_gap_voxels", o.contours.max_gap_voxels},
       {"contour_fill_voxels", o.contours.fill_radius_voxels},
       {"object_region", o.object_region},
       {"region_margin", o.region_margin},
@@ -262,9 +263,11 @@ void MeshFromPhotos(const Options& o) {
     p.normals.insert(p.normals.end(), q.normals.begin(), q.normals.end());
     p.support.insert(p.support.end(), q.support.begin(), q.support.end());
     spdlog::info(
-        "{} silhouette rays, {} confined by the other masks: {} contour points where "
-        "stereo left gaps",
-        contours.rays, contours.confined, contours.added);
+        "{} silhouette rays, {} confined by the other masks ({} entering the visual hull more "
+        "than once, {} in a hull segment over {} voxels): {} contour points where stereo left "
+        "gaps",
+        contours.rays, contours.confined, contours.crossing, contours.too_long,
+        o.contours.max_interval_voxels, contours.added);
     summary["contour_points"] = contours.added;
   }
   relume::WritePointsPly(run.Output() / "fused.ply", fused.points);
@@ -394,6 +397,16 @@ int main(int argc, char** argv) {
         app.add_option("--contour-step", o.contours.pixel_step,
                        "Cast a silhouette ray through every n-th mask boundary pixel")
             ->check(CLI::PositiveNumber)
+            ->capture_default_str();
+        app.add_option("--contour-max-interval", o.contours.max_interval_voxels,
+                       "Take a silhouette point only from a ray whose part inside the visual hull "
+                       "is at most this long (voxels)")
+            ->check(CLI::PositiveNumber)
+            ->capture_default_str();
+        app.add_option("--contour-max-gap", o.contours.max_gap_voxels,
+                       "Close gaps up to this long (voxels) between a silhouette ray's stretches "
+                       "inside the visual hull")
+            ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         app.add_option("--contour-fill-radius", o.contours.fill_radius_voxels,
                        "Add a silhouette point only where no fused point is this close (voxels)")

@@ -40,31 +40,67 @@ float Quantile(std::vector<float> v, double q) {
   return v[size_t(q * double(v.size() - 1))];
 }
 
+struct PointErrors {
+  std::vector<float> distance, angle;  // to the truth surface; degrees to its normal
+};
+
+PointErrors ErrorsToTruth(const OrientedPoints& points) {
+  const TriangleGrid grid(SampleTruth());
+  PointErrors e;
+  for (size_t i = 0; i < points.size(); ++i) {
+    uint32_t face = 0;
+    glm::vec2 bary;
+    e.distance.push_back(grid.Closest(points.positions[i], &face, &bary));
+    const float c = glm::dot(SampleTruth().NormalAt(face, bary.x, bary.y), points.normals[i]);
+    e.angle.push_back(glm::degrees(std::acos(std::clamp(c, -1.0f, 1.0f))));
+  }
+  return e;
+}
+
+// The contour points of every 4th boundary pixel with the default options, nothing fused.
+const ContourResult& SampleContours() {
+  static const ContourResult result = [] {
+    ContourOptions options;
+    options.pixel_step = 4;
+    return ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
+  }();
+  return result;
+}
+
 TEST(ContourPoints, LieOnTheSurfaceWithItsNormals) {
   const std::vector<SilhouetteView>& silhouettes = SampleSilhouettes();
   ASSERT_EQ(silhouettes.size(), 64u);
   EXPECT_EQ(silhouettes[0].camera.intrinsics.width, 800);
-  ContourOptions options;
-  options.pixel_step = 4;
-  const ContourResult r = ContourPoints(silhouettes, OrientedPoints(), kVoxel, options);
+  const ContourResult& r = SampleContours();
   EXPECT_GT(r.rays, 10000u);
   EXPECT_GT(r.confined, r.rays / 3);
   ASSERT_GT(r.points.size(), 5000u);
   EXPECT_EQ(r.added, r.points.size());
-  const TriangleGrid grid(SampleTruth());
-  std::vector<float> distance, angle;
-  for (size_t i = 0; i < r.points.size(); ++i) {
-    uint32_t face = 0;
-    glm::vec2 bary;
-    distance.push_back(grid.Closest(r.points.positions[i], &face, &bary));
-    const float c = glm::dot(SampleTruth().NormalAt(face, bary.x, bary.y), r.points.normals[i]);
-    angle.push_back(glm::degrees(std::acos(std::clamp(c, -1.0f, 1.0f))));
-  }
+  const PointErrors e = ErrorsToTruth(r.points);
   // Measured: median 0.15 mm, 90 % within 0.31 mm; normals median 2.8 degrees.
-  EXPECT_LT(Quantile(distance, 0.5), 0.25e-3f);
-  EXPECT_LT(Quantile(distance, 0.9), 0.5e-3f);
-  EXPECT_LT(Quantile(angle, 0.5), 5.0f);
-  EXPECT_LT(Quantile(angle, 0.9), 12.0f);
+  EXPECT_LT(Quantile(e.distance, 0.5), 0.25e-3f);
+  EXPECT_LT(Quantile(e.distance, 0.9), 0.5e-3f);
+  EXPECT_LT(Quantile(e.angle, 0.5), 5.0f);
+  EXPECT_LT(Quantile(e.angle, 0.9), 12.0f);
+}
+
+// A grazing ray runs along the visual hull's boundary, where the other masks' pixel steps let
+// it out and in again; without closing those gaps a third of the sample's rays are lost.
+TEST(ContourPoints, ShortGapsAlongAGrazingRayAreClosed) {
+  ContourOptions options;
+  options.pixel_step = 4;
+  options.max_gap_voxels = 0;
+  const ContourResult& closed = SampleContours();
+  const ContourResult open = ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
+  EXPECT_EQ(closed.rays, open.rays);
+  // Measured: 9372 of 17847 rays confined, 8252 entering the hull more than once; closing
+  // gaps up to 4 voxels: 13984 and 3230, the points as close to the truth (medians 0.15 mm).
+  EXPECT_GT(double(closed.confined), 1.3 * double(open.confined));
+  EXPECT_LT(double(closed.crossing), 0.6 * double(open.crossing));
+  const PointErrors e = ErrorsToTruth(closed.points), o = ErrorsToTruth(open.points);
+  EXPECT_LT(Quantile(e.distance, 0.5), 1.2f * Quantile(o.distance, 0.5));
+  EXPECT_LT(Quantile(e.distance, 0.9), 1.2f * Quantile(o.distance, 0.9));
+  EXPECT_LT(Quantile(e.angle, 0.9), 1.2f * Quantile(o.angle, 0.9));
 }
 
 TEST(ContourPoints, FillOnlyWhereTheFusedPointsHaveAGap) {
@@ -93,6 +129,9 @@ TEST(ContourPoints, OptionsAreChecked) {
   EXPECT_THROW(options.Check(), Error);
   options = ContourOptions();
   options.max_interval_voxels = 0;
+  EXPECT_THROW(options.Check(), Error);
+  options = ContourOptions();
+  options.max_gap_voxels = -1;
   EXPECT_THROW(options.Check(), Error);
   EXPECT_THROW(ContourPoints({}, OrientedPoints(), 0.0, ContourOptions()), Error);
 }
