@@ -49,9 +49,9 @@ SilhouetteFitReport FitToSilhouettes(Mesh* mesh, const std::vector<SilhouetteVie
 
 // The surface's last refinement (the mesh stage's step 6): with views, the silhouette fit
 // between two passes of bilateral normal filtering and Taubin smoothing (without views, with
-// no fit iterations, or `!smooth_before_fit`: one pass, after it). Fitted unsmoothed, a lumpy surface's
-// outermost bumps set its silhouette and the valleys between them stay inside: a noisy sphere
-// 1.5 % too small ends 0.72 % small, 0.12 % when smoothed before the fit as well (the test);
+// no fit iterations, or `!smooth_before_fit`: one pass, after it). Fitted unsmoothed, a lumpy
+// surface's outermost bumps set its silhouette and the valleys between them stay inside: a noisy
+// sphere 1.5 % too small ends 0.72 % small, 0.12 % when smoothed before the fit as well (the test);
 // torus_metal from its photos: underside 0.6 -> 0.5 mm inside the truth, normals 3.9 -> 3.3°.
 struct SurfaceRefinementOptions {
   BilateralNormalOptions bilateral{5, 10, 0.2f};
