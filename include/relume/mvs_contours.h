@@ -41,9 +41,10 @@ struct ContourOptions {
   // stays within a pixel of it for ~2·sqrt(2·R·pixel): centimetres. But that error lies
   // along the ray, in the tangent plane; the midpoint is within ~0.15 mm of torus_metal.
   double max_interval_voxels = 40;
-  // Gaps up to this long between two stretches of a ray inside the visual hull are closed. A
-  // grazing ray runs along the hull's boundary, and the other masks' pixel staircases let it
-  // out and in again: on torus_metal's rig 60 % of the rays, nearly all gaps 1-4 voxels.
+  // Gaps up to this long between two stretches of a ray inside the visual hull are closed (0:
+  // none). A grazing ray runs along the hull's boundary, and the other masks' pixel staircases
+  // let it out and in again: 60 % of torus_metal's rays from its photos, nearly all gaps 1-4
+  // voxels.
   double max_gap_voxels = 4;
   // Added only where no fused point is this close. On the truth rigs the silhouette points
   // are as accurate as stereo's (0.15 mm median): at a third of a voxel all but duplicates go

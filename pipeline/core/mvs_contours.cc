@@ -110,25 +110,20 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
         const double along = glm::dot(ray, forward);
         if (!(along > 1e-6)) continue;
         ++rays;
-        // The ray's stretches inside the other views' masks, between the view's depth range.
+        // The ray's segments inside the other views' masks, between the view's depth range. A
+        // grazing ray runs along the hull's boundary, and the other masks' pixel staircases let
+        // it out and in again there: a stretch that starts within max_gap of the last one's end
+        // extends it.
         const double t0 = v.depth_min / along, t1 = v.depth_max / along;
-        std::vector<std::pair<double, double>> stretches;
+        std::vector<std::pair<double, double>> segments;
         bool inside = false;
         for (double t = t0; t <= t1; t += step) {
           const bool now = InVisualHull(views, centre + t * ray, i);
-          if (now && !inside) stretches.push_back({t, t});
-          if (now) stretches.back().second = t;
-          inside = now;
-        }
-        // A grazing ray runs along the hull's boundary, and the other masks' pixel staircases
-        // let it out and in again there: gaps that short are one stretch.
-        std::vector<std::pair<double, double>> segments;
-        for (const auto& stretch : stretches) {
-          if (!segments.empty() && stretch.first - segments.back().second <= max_gap) {
-            segments.back().second = stretch.second;
-          } else {
-            segments.push_back(stretch);
+          if (now && !inside && (segments.empty() || t - segments.back().second > max_gap)) {
+            segments.push_back({t, t});
           }
+          if (now) segments.back().second = t;
+          inside = now;
         }
         if (segments.size() != 1) {
           crossing += segments.size() > 1;
