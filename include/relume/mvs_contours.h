@@ -30,10 +30,11 @@ struct SilhouetteView {
 std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet& cameras,
                                             const std::vector<MvsView>& views);
 
-// Whether x projects inside every view's (dilated) mask but `skip`'s: inside the visual hull.
-// Views it falls outside of, or behind, do not carve.
+// Whether x projects inside every view's (dilated) mask but `skip`'s, and at least
+// `min_seeing` of those views see it: inside the visual hull. Views it falls outside of, or
+// behind, do not carve; where fewer than `min_seeing` see it, nothing confines it.
 bool InVisualHull(const std::vector<SilhouetteView>& views, const glm::dvec3& x,
-                  size_t skip = size_t(-1));
+                  size_t skip = size_t(-1), int min_seeing = 0);
 
 struct ContourOptions {
   int pixel_step = 2;  // every n-th boundary pixel of a mask
@@ -46,6 +47,11 @@ struct ContourOptions {
   // let it out and in again: 60 % of torus_metal's rays from its photos, nearly all gaps 1-4
   // voxels.
   double max_gap_voxels = 4;
+  // A point on a ray is in the hull only where at least this many other views see it. Near
+  // the ray's camera, out of the others' frames, no mask confines it: with the truth cameras'
+  // wide depth ranges (no sparse points) 3/4 of torus_metal's rays that entered the hull twice
+  // did so there, seen by 0 or 1 views, while every point on the surface was seen by all 79.
+  int min_seeing_views = 3;
   // Added only where no fused point is this close. On the truth rigs the silhouette points
   // are as accurate as stereo's (0.15 mm median): at a third of a voxel all but duplicates go
   // in (torus_metal 0.57 -> 0.54 mm Chamfer against 2 voxels; suzanne from photos 0.64 -> 0.62).

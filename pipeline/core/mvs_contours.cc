@@ -20,6 +20,7 @@ void ContourOptions::Check() const {
   if (!(max_interval_voxels > 0)) Fail("contours: the longest hull segment must be positive");
   if (!(fill_radius_voxels > 0)) Fail("contours: the fill radius must be positive");
   if (!(max_gap_voxels >= 0)) Fail("contours: the longest gap inside a hull segment must be >= 0");
+  if (min_seeing_views < 0) Fail("contours: the views a hull point needs must be >= 0");
 }
 
 std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet& cameras,
@@ -48,15 +49,18 @@ std::vector<SilhouetteView> LoadSilhouettes(const Shoot& shoot, const CameraSet&
   return out;
 }
 
-bool InVisualHull(const std::vector<SilhouetteView>& views, const glm::dvec3& x, size_t skip) {
+bool InVisualHull(const std::vector<SilhouetteView>& views, const glm::dvec3& x, size_t skip,
+                  int min_seeing) {
+  int seeing = 0;
   for (size_t j = 0; j < views.size(); ++j) {
     if (j == skip) continue;
     glm::dvec2 p;
     if (!views[j].camera.Project(x, &p)) continue;
     const int w = views[j].camera.intrinsics.width;
     if (!views[j].inside_dilated[size_t(p.y) * w + size_t(p.x)]) return false;
+    ++seeing;
   }
-  return true;
+  return seeing >= min_seeing;
 }
 
 namespace {
@@ -118,7 +122,7 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
         std::vector<std::pair<double, double>> segments;
         bool inside = false;
         for (double t = t0; t <= t1; t += step) {
-          const bool now = InVisualHull(views, centre + t * ray, i);
+          const bool now = InVisualHull(views, centre + t * ray, i, options.min_seeing_views);
           if (now && !inside && (segments.empty() || t - segments.back().second > max_gap)) {
             segments.push_back({t, t});
           }

@@ -167,6 +167,7 @@ void MeshFromPhotos(const Options& o) {
       {"contour_step", o.contours.pixel_step},
       {"contour_interval_voxels", o.contours.max_interval_voxels},
       {"contour_gap_voxels", o.contours.max_gap_voxels},
+      {"contour_min_views", o.contours.min_seeing_views},
       {"contour_fill_voxels", o.contours.fill_radius_voxels},
       {"object_region", o.object_region},
       {"region_margin", o.region_margin},
@@ -406,6 +407,11 @@ int main(int argc, char** argv) {
         app.add_option("--contour-max-gap", o.contours.max_gap_voxels,
                        "Close gaps up to this long (voxels) between a silhouette ray's stretches "
                        "inside the visual hull")
+            ->check(CLI::NonNegativeNumber)
+            ->capture_default_str();
+        app.add_option("--contour-min-views", o.contours.min_seeing_views,
+                       "A silhouette ray's point is inside the visual hull only where at least "
+                       "this many other views see it (0: also where none does)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         app.add_option("--contour-fill-radius", o.contours.fill_radius_voxels,

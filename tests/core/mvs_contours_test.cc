@@ -93,14 +93,63 @@ TEST(ContourPoints, ShortGapsAlongAGrazingRayAreClosed) {
   const ContourResult& closed = SampleContours();
   const ContourResult open = ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
   EXPECT_EQ(closed.rays, open.rays);
-  // Measured: 9372 of 17847 rays confined, 8252 entering the hull more than once; closing
-  // gaps up to 4 voxels: 13984 and 3230, the points as close to the truth (medians 0.15 mm).
+  // Measured: 10876 of 17847 rays confined, 6689 entering the hull more than once; closing
+  // gaps up to 4 voxels: 16411 and 682, the points as close to the truth (medians 0.15 mm).
   EXPECT_GT(double(closed.confined), 1.3 * double(open.confined));
   EXPECT_LT(double(closed.crossing), 0.6 * double(open.crossing));
   const PointErrors e = ErrorsToTruth(closed.points), o = ErrorsToTruth(open.points);
   EXPECT_LT(Quantile(e.distance, 0.5), 1.2f * Quantile(o.distance, 0.5));
   EXPECT_LT(Quantile(e.distance, 0.9), 1.2f * Quantile(o.distance, 0.9));
   EXPECT_LT(Quantile(e.angle, 0.9), 1.2f * Quantile(o.angle, 0.9));
+}
+
+// The hull needs views that see a point: one none of the others sees is not confined.
+TEST(InVisualHull, CountsOnlyTheViewsThatSeeThePoint) {
+  const std::vector<SilhouetteView>& views = SampleSilhouettes();
+  const glm::dvec3 centre(0.0);  // inside suzanne's head, seen by every view
+  EXPECT_TRUE(InVisualHull(views, centre));
+  EXPECT_TRUE(InVisualHull(views, centre, 0, int(views.size()) - 1));
+  EXPECT_FALSE(InVisualHull(views, centre, 0, int(views.size())));
+  // Along view 0's rays, from its lens to past the object: where the other views do not see
+  // the points, they would be in the hull without a count.
+  const Camera& camera = views[0].camera;
+  size_t unconfined = 0;
+  for (int y = 0; y < camera.intrinsics.height; y += 40) {
+    for (int x = 0; x < camera.intrinsics.width; x += 40) {
+      const glm::dvec3 ray = camera.PixelRay(glm::dvec2(x + 0.5, y + 0.5));
+      for (double t = 0.01; t < views[0].depth_max; t += 0.01) {
+        const glm::dvec3 point = camera.Center() + t * ray;
+        int seeing = 0;
+        for (size_t j = 1; j < views.size(); ++j) {
+          glm::dvec2 p;
+          seeing += views[j].camera.Project(point, &p);
+        }
+        const bool carved_by_seeing = InVisualHull(views, point, 0, 0);
+        EXPECT_EQ(InVisualHull(views, point, 0, 3), carved_by_seeing && seeing >= 3);
+        unconfined += carved_by_seeing && seeing < 3;
+      }
+    }
+  }
+  EXPECT_GT(unconfined, 0u);  // measured: 6
+}
+
+// Where none of the other views sees a ray, it would enter the hull there as well: with the
+// truth cameras' wide depth ranges most rays that entered it twice did so near their camera.
+TEST(ContourPoints, OnlyPointsTheOtherViewsSeeConfineARay) {
+  ContourOptions options;
+  options.pixel_step = 4;
+  options.min_seeing_views = 0;
+  const ContourResult& seen = SampleContours();
+  const ContourResult all = ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
+  EXPECT_EQ(seen.rays, all.rays);
+  // Measured: 13984 of 17847 rays confined and 3230 entering the hull more than once without
+  // the count; with it 16411 and 682, the points as close to the truth (medians 0.16 mm).
+  EXPECT_GT(double(seen.confined), 1.1 * double(all.confined));
+  EXPECT_LT(double(seen.crossing), 0.5 * double(all.crossing));
+  const PointErrors e = ErrorsToTruth(seen.points), a = ErrorsToTruth(all.points);
+  EXPECT_LT(Quantile(e.distance, 0.5), 1.2f * Quantile(a.distance, 0.5));
+  EXPECT_LT(Quantile(e.distance, 0.9), 1.2f * Quantile(a.distance, 0.9));
+  EXPECT_LT(Quantile(e.angle, 0.9), 1.2f * Quantile(a.angle, 0.9));
 }
 
 TEST(ContourPoints, FillOnlyWhereTheFusedPointsHaveAGap) {
@@ -132,6 +181,9 @@ TEST(ContourPoints, OptionsAreChecked) {
   EXPECT_THROW(options.Check(), Error);
   options = ContourOptions();
   options.max_gap_voxels = -1;
+  EXPECT_THROW(options.Check(), Error);
+  options = ContourOptions();
+  options.min_seeing_views = -1;
   EXPECT_THROW(options.Check(), Error);
   EXPECT_THROW(ContourPoints({}, OrientedPoints(), 0.0, ContourOptions()), Error);
 }
