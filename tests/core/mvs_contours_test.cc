@@ -57,14 +57,32 @@ PointErrors ErrorsToTruth(const OrientedPoints& points) {
   return e;
 }
 
-// The contour points of every 4th boundary pixel with the default options, nothing fused.
+// The contour points of every 4th boundary pixel, nothing fused.
+ContourResult SampleContoursWith(ContourOptions options) {
+  options.pixel_step = 4;
+  return ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
+}
+
+// The same with the default options, computed once.
 const ContourResult& SampleContours() {
-  static const ContourResult result = [] {
-    ContourOptions options;
-    options.pixel_step = 4;
-    return ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
-  }();
+  static const ContourResult result = SampleContoursWith(ContourOptions());
   return result;
+}
+
+// The defaults against `options`: at least `more_confined` times as many rays confined, at
+// most `fewer_crossing` times as many entering the hull more than once, and the points as close
+// to the truth surface, their normals as close to its.
+void ExpectTheDefaultsConfineMore(const ContourOptions& options, double more_confined,
+                                  double fewer_crossing) {
+  const ContourResult& defaults = SampleContours();
+  const ContourResult other = SampleContoursWith(options);
+  EXPECT_EQ(defaults.rays, other.rays);
+  EXPECT_GT(double(defaults.confined), more_confined * double(other.confined));
+  EXPECT_LT(double(defaults.crossing), fewer_crossing * double(other.crossing));
+  const PointErrors e = ErrorsToTruth(defaults.points), o = ErrorsToTruth(other.points);
+  EXPECT_LT(Quantile(e.distance, 0.5), 1.2f * Quantile(o.distance, 0.5));
+  EXPECT_LT(Quantile(e.distance, 0.9), 1.2f * Quantile(o.distance, 0.9));
+  EXPECT_LT(Quantile(e.angle, 0.9), 1.2f * Quantile(o.angle, 0.9));
 }
 
 TEST(ContourPoints, LieOnTheSurfaceWithItsNormals) {
@@ -87,20 +105,11 @@ TEST(ContourPoints, LieOnTheSurfaceWithItsNormals) {
 // A grazing ray runs along the visual hull's boundary, where the other masks' pixel steps let
 // it out and in again; without closing those gaps a third of the sample's rays are lost.
 TEST(ContourPoints, ShortGapsAlongAGrazingRayAreClosed) {
-  ContourOptions options;
-  options.pixel_step = 4;
-  options.max_gap_voxels = 0;
-  const ContourResult& closed = SampleContours();
-  const ContourResult open = ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
-  EXPECT_EQ(closed.rays, open.rays);
   // Measured: 10876 of 17847 rays confined, 6689 entering the hull more than once; closing
   // gaps up to 4 voxels: 16411 and 682, the points as close to the truth (medians 0.15 mm).
-  EXPECT_GT(double(closed.confined), 1.3 * double(open.confined));
-  EXPECT_LT(double(closed.crossing), 0.6 * double(open.crossing));
-  const PointErrors e = ErrorsToTruth(closed.points), o = ErrorsToTruth(open.points);
-  EXPECT_LT(Quantile(e.distance, 0.5), 1.2f * Quantile(o.distance, 0.5));
-  EXPECT_LT(Quantile(e.distance, 0.9), 1.2f * Quantile(o.distance, 0.9));
-  EXPECT_LT(Quantile(e.angle, 0.9), 1.2f * Quantile(o.angle, 0.9));
+  ContourOptions options;
+  options.max_gap_voxels = 0;
+  ExpectTheDefaultsConfineMore(options, 1.3, 0.6);
 }
 
 // The hull needs views that see a point: one none of the others sees is not confined.
@@ -136,20 +145,11 @@ TEST(InVisualHull, CountsOnlyTheViewsThatSeeThePoint) {
 // Where none of the other views sees a ray, it would enter the hull there as well: with the
 // truth cameras' wide depth ranges most rays that entered it twice did so near their camera.
 TEST(ContourPoints, OnlyPointsTheOtherViewsSeeConfineARay) {
-  ContourOptions options;
-  options.pixel_step = 4;
-  options.min_seeing_views = 0;
-  const ContourResult& seen = SampleContours();
-  const ContourResult all = ContourPoints(SampleSilhouettes(), OrientedPoints(), kVoxel, options);
-  EXPECT_EQ(seen.rays, all.rays);
   // Measured: 13984 of 17847 rays confined and 3230 entering the hull more than once without
   // the count; with it 16411 and 682, the points as close to the truth (medians 0.16 mm).
-  EXPECT_GT(double(seen.confined), 1.1 * double(all.confined));
-  EXPECT_LT(double(seen.crossing), 0.5 * double(all.crossing));
-  const PointErrors e = ErrorsToTruth(seen.points), a = ErrorsToTruth(all.points);
-  EXPECT_LT(Quantile(e.distance, 0.5), 1.2f * Quantile(a.distance, 0.5));
-  EXPECT_LT(Quantile(e.distance, 0.9), 1.2f * Quantile(a.distance, 0.9));
-  EXPECT_LT(Quantile(e.angle, 0.9), 1.2f * Quantile(a.angle, 0.9));
+  ContourOptions options;
+  options.min_seeing_views = 0;
+  ExpectTheDefaultsConfineMore(options, 1.1, 0.5);
 }
 
 TEST(ContourPoints, FillOnlyWhereTheFusedPointsHaveAGap) {
