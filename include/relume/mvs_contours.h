@@ -47,10 +47,11 @@ struct ContourOptions {
   // let it out and in again: 60 % of torus_metal's rays from its photos, nearly all gaps 1-4
   // voxels.
   double max_gap_voxels = 4;
-  // A point on a ray is in the hull only where at least this many other views see it. Near
-  // the ray's camera, out of the others' frames, no mask confines it: with the truth cameras'
-  // wide depth ranges (no sparse points), 6 in 7 of torus_metal's rays that entered the hull
-  // twice did so there, seen by 0 or 1 views; every point on the surface was seen by all 79.
+  // A point on a ray is in the hull only where at least this many other views (or all, if
+  // there are fewer) see it. Near the ray's camera, out of the others' frames, no mask
+  // confines it: with the truth cameras' wide depth ranges (no sparse points), 6 in 7 of
+  // torus_metal's rays that entered the hull twice did so there, seen by 0 or 1 views; every
+  // point on the surface was seen by all 79.
   int min_seeing_views = 3;
   // Added only where no fused point is this close. On the truth rigs the silhouette points
   // are as accurate as stereo's (0.15 mm median): at a third of a voxel all but duplicates go

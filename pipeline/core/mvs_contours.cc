@@ -84,6 +84,8 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
   std::atomic<size_t> rays{0}, confined{0}, crossing{0}, too_long{0};
   const double step = 0.5 * voxel, max_interval = options.max_interval_voxels * voxel,
                max_gap = options.max_gap_voxels * voxel;
+  // A shoot with fewer views: all the others must see the point.
+  const int min_seeing = std::min(options.min_seeing_views, int(views.size()) - 1);
   tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
     const SilhouetteView& v = views[i];
     const int w = v.camera.intrinsics.width, h = v.camera.intrinsics.height;
@@ -122,7 +124,7 @@ ContourResult ContourPoints(const std::vector<SilhouetteView>& views, const Orie
         std::vector<std::pair<double, double>> segments;
         bool inside = false;
         for (double t = t0; t <= t1; t += step) {
-          const bool now = InVisualHull(views, centre + t * ray, i, options.min_seeing_views);
+          const bool now = InVisualHull(views, centre + t * ray, i, min_seeing);
           if (now && !inside && (segments.empty() || t - segments.back().second > max_gap)) {
             segments.push_back({t, t});
           }

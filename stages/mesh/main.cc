@@ -411,7 +411,7 @@ int main(int argc, char** argv) {
             ->capture_default_str();
         app.add_option("--contour-min-views", o.contours.min_seeing_views,
                        "A silhouette ray's point is inside the visual hull only where at least "
-                       "this many other views see it (0: also where none does)")
+                       "this many other views (or all, if fewer) see it (0: also where none does)")
             ->check(CLI::NonNegativeNumber)
             ->capture_default_str();
         app.add_option("--contour-fill-radius", o.contours.fill_radius_voxels,
