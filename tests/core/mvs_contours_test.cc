@@ -133,9 +133,9 @@ TEST(InVisualHull, CountsOnlyTheViewsThatSeeThePoint) {
           glm::dvec2 p;
           seeing += views[j].camera.Project(point, &p);
         }
-        const bool carved_by_seeing = InVisualHull(views, point, 0, 0);
-        EXPECT_EQ(InVisualHull(views, point, 0, 3), carved_by_seeing && seeing >= 3);
-        unconfined += carved_by_seeing && seeing < 3;
+        const bool uncarved = InVisualHull(views, point, 0, 0);
+        EXPECT_EQ(InVisualHull(views, point, 0, 3), uncarved && seeing >= 3);
+        unconfined += uncarved && seeing < 3;
       }
     }
   }
