@@ -1,29 +1,14 @@
-// Runs COLMAP as a child process (fork + exec, no shell, so paths need no quoting), streaming
-// its output into work_dir/colmap.log. Option names differ between COLMAP versions (3.13 moved
-// SiftExtraction.use_gpu to FeatureExtraction.use_gpu, ...), so each option is looked up in the
-// command's own `-h` listing, falling back on the version that `colmap help` prints.
+// Structure from motion with the `colmap` program (run through ColmapProgram, which also
+// names each option the way the installed version does): photos grouped by lens, features,
+// matching by the shoot's size, mapping with the intrinsics held, then refinement.
 #include "relume/colmap_sfm.h"
-
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <deque>
-#include <fstream>
-#include <functional>
 #include <map>
-#include <regex>
 #include <set>
 #include <string>
 #include <system_error>
@@ -33,29 +18,18 @@
 #include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include "relume/colmap_program.h"
 #include "relume/error.h"
 #include "relume/exif.h"
 #include "relume/files.h"
 #include "relume/sift_matching.h"
 #include "relume/statistics.h"
 
-extern char** environ;
-
 namespace relume {
 namespace {
 
 constexpr const char* kCameraModels[] = {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL",
                                          "RADIAL",         "OPENCV",  "FULL_OPENCV"};
-constexpr size_t kTailLines = 30;
-
-fs::path FindExecutable(const std::string& name) {
-  const fs::path found = FindProgram(name);
-  if (!found.empty()) return found;
-  if (name.find('/') != std::string::npos) {
-    Fail("colmap executable '{}' not found or not executable", name);
-  }
-  Fail("{} not found in PATH (install COLMAP 3.x, or give the program's path)", name);
-}
 
 bool IsImageFile(const fs::path& p) {
   std::string ext = p.extension().string();
@@ -90,217 +64,6 @@ std::vector<std::string> InputPhotos(const ColmapSfmOptions& o) {
   return names;
 }
 
-std::string JoinCommand(const fs::path& exe, const std::vector<std::string>& args) {
-  std::string s = exe.string();
-  for (const auto& a : args) s += " " + a;
-  return s;
-}
-
-// One line of output at a time, with the last lines kept for error messages.
-class OutputSink {
- public:
-  OutputSink(std::FILE* log, std::function<void(const std::string&)> on_line)
-      : log_(log), on_line_(std::move(on_line)) {}
-
-  void Append(const char* data, size_t size) {
-    if (log_ != nullptr) std::fwrite(data, 1, size, log_);
-    for (size_t i = 0; i < size; ++i) {
-      if (data[i] == '\n' || data[i] == '\r') {
-        EndLine();
-      } else if (partial_.size() < 4096) {  // a runaway line cannot grow without bound
-        partial_.push_back(data[i]);
-      }
-    }
-  }
-  void EndLine() {
-    if (partial_.empty()) return;
-    if (on_line_) on_line_(partial_);
-    tail_.push_back(std::move(partial_));
-    if (tail_.size() > kTailLines) tail_.pop_front();
-    partial_.clear();
-  }
-  std::string Tail() const {
-    std::string s;
-    for (const auto& line : tail_) s += "  " + line + "\n";
-    return s;
-  }
-  const std::deque<std::string>& tail() const { return tail_; }
-
- private:
-  std::FILE* log_;
-  std::function<void(const std::string&)> on_line_;
-  std::string partial_;
-  std::deque<std::string> tail_;
-};
-
-// Runs `exe args...` with stdin from /dev/null and stdout+stderr into `sink`; returns the
-// wait status.
-int RunChild(const fs::path& exe, const std::vector<std::string>& args, OutputSink* sink) {
-  int pipe_fds[2];
-  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) Fail("pipe: {}", std::strerror(errno));
-  std::vector<std::string> argv_storage{exe.string()};
-  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  argv.reserve(argv_storage.size() + 1);
-  for (auto& a : argv_storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  // fork + exec rather than posix_spawn, to set PR_SET_PDEATHSIG in the child: COLMAP must not
-  // outlive a killed sfm stage and go on writing into a staging folder that is gone.
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    const int error = errno;
-    ::close(pipe_fds[0]);
-    ::close(pipe_fds[1]);
-    Fail("cannot start {}: {}", exe.string(), std::strerror(error));
-  }
-  if (pid == 0) {
-    // Only async-signal-safe calls until exec. The parent may have died before prctl.
-    if (::prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || ::getppid() != parent) ::_exit(127);
-    const int null_fd = ::open("/dev/null", O_RDONLY);
-    if (null_fd < 0 || ::dup2(null_fd, 0) < 0 || ::dup2(pipe_fds[1], 1) < 0 ||
-        ::dup2(pipe_fds[1], 2) < 0) {
-      ::_exit(127);
-    }
-    ::execv(argv[0], argv.data());
-    constexpr char kMessage[] = "relume: cannot execute the program\n";
-    [[maybe_unused]] const ssize_t n = ::write(2, kMessage, sizeof(kMessage) - 1);
-    ::_exit(127);
-  }
-  ::close(pipe_fds[1]);
-  char buffer[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof(buffer));
-    if (n > 0) {
-      sink->Append(buffer, static_cast<size_t>(n));
-    } else if (n == 0 || errno != EINTR) {
-      break;
-    }
-  }
-  sink->EndLine();
-  ::close(pipe_fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) Fail("waitpid for {}: {}", exe.string(), std::strerror(errno));
-  }
-  return status;
-}
-
-std::string DescribeStatus(int status) {
-  if (WIFEXITED(status)) return fmt::format("exit code {}", WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return fmt::format("killed by signal {}", WTERMSIG(status));
-  return fmt::format("wait status {}", status);
-}
-
-bool Succeeded(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
-
-class Colmap {
- public:
-  Colmap(fs::path exe, fs::path log_path) : exe_(std::move(exe)), log_path_(std::move(log_path)) {
-    log_ = std::fopen(log_path_.c_str(), "w");
-    if (log_ == nullptr) Fail("{}: cannot write: {}", log_path_.string(), std::strerror(errno));
-  }
-  ~Colmap() { std::fclose(log_); }
-  Colmap(const Colmap&) = delete;
-  Colmap& operator=(const Colmap&) = delete;
-
-  // Output of a command that only prints (help); empty when it fails.
-  std::string Capture(const std::vector<std::string>& args) {
-    std::string text;
-    OutputSink sink(nullptr, [&](const std::string& line) {
-      if (text.size() < (1 << 20)) text += line + "\n";
-    });
-    return Succeeded(RunChild(exe_, args, &sink)) ? text : std::string();
-  }
-
-  // A pipeline step: streamed into the log, progress lines echoed now and then.
-  void Run(const std::string& step, const std::vector<std::string>& args) {
-    const std::string command = JoinCommand(exe_, args);
-    std::fprintf(log_, "\n$ %s\n", command.c_str());
-    std::fflush(log_);
-    const auto start = std::chrono::steady_clock::now();
-    auto last_report = start;
-    // COLMAP 3.x progress lines; other versions just report less often.
-    static const std::regex kProgress(
-        R"(Processed file \[\d+/\d+\]|Matching (block|image) \[[^\]]*\]|Registering image #\d+ \(\d+\))");
-    // Ceres's summary of a bundle adjustment: "Final cost : 0.240136 [px]" (RMS reprojection).
-    static const std::regex kFinalCost(R"(Final cost\s*:\s*([0-9.eE+-]+)\s*\[px\])");
-    final_cost_px_ = -1;
-    OutputSink sink(log_, [&](const std::string& line) {
-      std::smatch m;
-      if (line.find("Final cost") != std::string::npos && std::regex_search(line, m, kFinalCost)) {
-        final_cost_px_ = std::atof(m[1].str().c_str());
-      }
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last_report > std::chrono::seconds(10) && std::regex_search(line, m, kProgress)) {
-        spdlog::info("  {}: {}", step, m.str());
-        last_report = now;
-      }
-    });
-    const int status = RunChild(exe_, args, &sink);
-    std::fflush(log_);
-    if (!Succeeded(status)) {
-      Fail("COLMAP {} failed ({}): {}\nlast lines of {}:\n{}", step, DescribeStatus(status),
-           command, log_path_.string(), sink.Tail());
-    }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    spdlog::info("  {} done in {:.1f} s", step, seconds);
-  }
-
-  const fs::path& log_path() const { return log_path_; }
-  // The reprojection error (pixels) the last command's bundle adjustment ended at, as Ceres's
-  // summary in its output says; -1 when it printed none.
-  double final_cost_px() const { return final_cost_px_; }
-
- private:
-  fs::path exe_;
-  fs::path log_path_;
-  std::FILE* log_;
-  double final_cost_px_ = -1;
-};
-
-struct Version {
-  int major = 0, minor = 0;
-  bool known = false;
-  bool AtLeast(int ma, int mi) const { return major > ma || (major == ma && minor >= mi); }
-};
-
-Version ParseVersion(const std::string& help) {
-  std::smatch m;
-  static const std::regex kVersion(R"(COLMAP\s+(\d+)\.(\d+))");
-  if (!std::regex_search(help, m, kVersion)) return {};
-  return {std::stoi(m[1]), std::stoi(m[2]), true};
-}
-
-// The option name, among `candidates` (newest first), that a command's `-h` listing offers.
-// Without a listing, the version decides: newest from 3.13, oldest before.
-std::string PickOption(const std::string& help, const Version& version,
-                       const std::vector<std::string>& candidates) {
-  if (help.empty()) {
-    return version.known && !version.AtLeast(3, 13) ? candidates.back() : candidates.front();
-  }
-  for (const auto& c : candidates) {
-    if (help.find("--" + c + " ") != std::string::npos) return c;
-  }
-  spdlog::warn("colmap does not list option {}; leaving it at its default", candidates.front());
-  return {};
-}
-
-// Appends `--name value` for options the command knows, for each of `section` = extraction
-// or matching (FeatureX in 3.13+, SiftX before).
-void AddOptions(const std::string& help, const Version& version, const std::string& section,
-                const std::vector<std::pair<std::string, std::string>>& key_values,
-                std::vector<std::string>* args) {
-  const std::string sift = section == "Extraction" ? "SiftExtraction" : "SiftMatching";
-  for (const auto& [key, value] : key_values) {
-    const std::string name =
-        PickOption(help, version, {"Feature" + section + "." + key, sift + "." + key});
-    if (!name.empty()) args->insert(args->end(), {"--" + name, value});
-  }
-}
-
 // The folder of the sub-model of sparse/ with the most registered images (empty: none), and
 // how many sub-models there are.
 std::pair<fs::path, int> LargestModel(const fs::path& sparse) {
@@ -326,18 +89,6 @@ std::pair<fs::path, int> LargestModel(const fs::path& sparse) {
   return {best, count};
 }
 
-// `--name value` for each option the command's `-h` listing offers.
-std::vector<std::string> ListedOptions(
-    const std::string& help, const Version& version,
-    const std::vector<std::pair<std::string, std::string>>& key_values) {
-  std::vector<std::string> args;
-  for (const auto& [key, value] : key_values) {
-    const std::string name = PickOption(help, version, {key});
-    if (!name.empty()) args.insert(args.end(), {"--" + name, value});
-  }
-  return args;
-}
-
 struct LensGroup {
   std::string description;
   std::vector<std::string> photos;
@@ -361,6 +112,7 @@ std::vector<LensGroup> GroupByLens(const fs::path& images_dir,
     group.photos.push_back(name);
   }
   std::vector<LensGroup> result;
+  result.reserve(groups.size());
   for (auto& [key, group] : groups) result.push_back(std::move(group));
   return result;
 }
@@ -389,7 +141,7 @@ std::string StartingCameraParams(const std::string& model, double f, int width, 
 // Mapping, then refinement (see ColmapSfmOptions::refine_intrinsics_while_mapping): the
 // folder of the model kept, and how many sub-models the mapper made. `inputs` are the
 // mapper's database, images, photo list and threads.
-std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
+std::pair<fs::path, int> MapAndRefine(ColmapProgram& colmap, const ColmapVersion& version,
                                       const ColmapSfmOptions& o,
                                       const std::vector<std::string>& inputs,
                                       const fs::path& sparse, size_t num_photos,
@@ -402,7 +154,7 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
   const std::string mapper_help = colmap.Capture({"mapper", "-h"});
   const bool staged = !o.refine_intrinsics_while_mapping;
   const std::vector<std::string> fixed_intrinsics =
-      staged ? ListedOptions(
+      staged ? ListedColmapOptions(
                    mapper_help, version,
                    {{"Mapper.ba_refine_focal_length", "0"}, {"Mapper.ba_refine_extra_params", "0"}})
              : std::vector<std::string>{};
@@ -491,7 +243,7 @@ std::pair<fs::path, int> MapAndRefine(Colmap& colmap, const Version& version,
   // COLMAP's defaults (30 inliers, 25 %) guard a first registration; against a refined
   // model, 12 points within its 12 px are no chance agreement (torus_metal's most
   // featureless view, 305 keypoints, registers at 12).
-  const std::vector<std::string> looser = ListedOptions(
+  const std::vector<std::string> looser = ListedColmapOptions(
       mapper_help, version,
       {{"Mapper.abs_pose_min_num_inliers", "12"}, {"Mapper.abs_pose_min_inlier_ratio", "0.1"}});
   more.insert(more.end(), looser.begin(), looser.end());
@@ -594,7 +346,7 @@ void ColmapSfmOptions::Check() const {
 
 ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   o.Check();
-  const fs::path exe = FindExecutable(o.colmap);
+  const fs::path exe = FindColmapExecutable(o.colmap);
   const std::vector<std::string> photos = InputPhotos(o);
 
   std::error_code ec;
@@ -608,9 +360,9 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
   RemoveIfPresent(sparse);
   fs::create_directories(sparse);
 
-  Colmap colmap(exe, o.work_dir / "colmap.log");
+  ColmapProgram colmap(exe, o.work_dir / "colmap.log");
   ColmapSfmResult result;
-  const Version version = ParseVersion(colmap.Capture({"help"}));
+  const ColmapVersion version = ParseColmapVersion(colmap.Capture({"help"}));
   result.colmap_version = version.known ? fmt::format("{}.{}", version.major, version.minor) : "";
   spdlog::info("COLMAP {} ({}) on {} photos in {}; log: {}",
                version.known ? result.colmap_version : "of unknown version", exe.string(),
@@ -643,7 +395,7 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
                                      o.camera_model};
     args.insert(args.end(), camera_args.begin(), camera_args.end());
     args.insert(args.end(), list_args.begin(), list_args.end());
-    AddOptions(extractor_help, version, "Extraction", extraction_options, &args);
+    AddColmapSectionOptions(extractor_help, version, "Extraction", extraction_options, &args);
     colmap.Run(label, args);
   };
   if (o.camera_grouping == "lens") {
@@ -692,8 +444,8 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
                                        list_path.string(),
                                        "--match_type",
                                        type};
-    AddOptions(colmap.Capture({"matches_importer", "-h"}), version, "Matching",
-               {{"use_gpu", "0"}, {"num_threads", threads}}, &import);
+    AddColmapSectionOptions(colmap.Capture({"matches_importer", "-h"}), version, "Matching",
+                            {{"use_gpu", "0"}, {"num_threads", threads}}, &import);
     colmap.Run(label, import);
   };
   if (o.descriptor_matching == "relume" && o.vocab_tree.empty()) {
@@ -729,8 +481,8 @@ ColmapSfmResult RunColmapSfm(const ColmapSfmOptions& o) {
         match.insert(match.end(), {"--SequentialMatching.vocab_tree_path", o.vocab_tree.string()});
       }
     }
-    AddOptions(colmap.Capture({matcher, "-h"}), version, "Matching",
-               {{"use_gpu", "0"}, {"num_threads", threads}}, &match);
+    AddColmapSectionOptions(colmap.Capture({matcher, "-h"}), version, "Matching",
+                            {{"use_gpu", "0"}, {"num_threads", threads}}, &match);
     colmap.Run("matching", match);
     if (keyframes) {
       const PhotoPairs pairs = KeyframePairs(photos, o.sequential_overlap, o.keyframe_every);
