@@ -61,7 +61,6 @@ class OutputSink {
     for (const auto& line : tail_) s += "  " + line + "\n";
     return s;
   }
-  const std::deque<std::string>& tail() const { return tail_; }
 
  private:
   std::FILE* log_;
