@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "quad_mesh.h"
 #include "relume/error.h"
 
 namespace relume {
@@ -19,17 +20,9 @@ constexpr int kRes = 64;
 // fills the i-th vertical strip), so that neighbouring strips are atlas neighbours only.
 Mesh SquaresSideBySide(int count) {
   Mesh mesh;
-  const float h = 0.01f;
   for (int i = 0; i < count; ++i) {
-    const uint32_t base = uint32_t(mesh.positions.size());
-    const float u0 = float(i) / float(count), u1 = float(i + 1) / float(count);
-    const glm::vec2 corners[4] = {{-h, -h}, {h, -h}, {h, h}, {-h, h}};
-    const glm::vec2 uvs[4] = {{u0, 0}, {u1, 0}, {u1, 1}, {u0, 1}};
-    for (const glm::vec2& p : corners) mesh.positions.push_back({p.x, p.y, 0.5f * float(i)});
-    for (const glm::uvec3& f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
-      mesh.faces.push_back(f + base);
-      for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uvs[f[k]]);
-    }
+    testing::AppendQuad(&mesh, testing::SquareCorners({0, 0, 0.5f * float(i)}, 0.01f),
+                        {float(i) / float(count), 0}, {float(i + 1) / float(count), 1});
   }
   mesh.ComputeNormals();
   return mesh;

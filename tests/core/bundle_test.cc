@@ -10,6 +10,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "quad_mesh.h"
 #include "relume/error.h"
 #include "relume/files.h"
 #include "relume/json_io.h"
@@ -21,19 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 
 // A 0.2 m square in the z = 0 plane, two triangles, UVs covering [0.1, 0.9]^2.
-Mesh SquareMesh() {
-  Mesh mesh;
-  mesh.positions = {
-      {-0.1f, -0.1f, 0.0f}, {0.1f, -0.1f, 0.0f}, {0.1f, 0.1f, 0.0f}, {-0.1f, 0.1f, 0.0f}};
-  mesh.faces = {{0, 1, 2}, {0, 2, 3}};
-  const glm::vec2 uv[4] = {{0.1f, 0.1f}, {0.9f, 0.1f}, {0.9f, 0.9f}, {0.1f, 0.9f}};
-  for (const glm::uvec3& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
-  }
-  mesh.ComputeNormals();
-  return mesh;
-}
-
 Camera LookDownCamera(const std::string& name, double x) {
   Camera c;
   c.image_name = name;
@@ -60,7 +48,7 @@ Image Ramp(int res, int channels, float scale) {
 
 Bundle MakeBundle() {
   Bundle b;
-  b.mesh = SquareMesh();
+  b.mesh = testing::SquareMesh(glm::vec3(0.0f), 0.1f, {0.1f, 0.1f}, {0.9f, 0.9f});
   b.cameras.cameras = {LookDownCamera("IMG_0001.jpg", 0.0), LookDownCamera("IMG_0002.jpg", 0.1)};
   b.flash.offset_camera = {0.0, -0.06, 0.0};
   b.flash.intensity = 1.5;

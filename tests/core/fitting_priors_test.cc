@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fitting_synthetic.h"
+#include "quad_mesh.h"
 #include "relume/brdf.h"
 #include "relume/mesh.h"
 #include "relume/texel_samples.h"
@@ -23,15 +24,7 @@ using testing_fit::Synthetic;
 
 // A square of side 2 * half in the z = 0 plane, facing +z, its UVs the whole atlas.
 Mesh QuadMesh(float half) {
-  Mesh mesh;
-  mesh.positions = {{-half, -half, 0}, {half, -half, 0}, {half, half, 0}, {-half, half, 0}};
-  mesh.faces = {{0, 1, 2}, {0, 2, 3}};
-  const glm::vec2 uv[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  for (const glm::uvec3& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
-  }
-  mesh.ComputeNormals();
-  return mesh;
+  return testing::SquareMesh(glm::vec3(0.0f), half, {0.0f, 0.0f}, {1.0f, 1.0f});
 }
 
 TEST(FitMaterials, FillsMapsAtAtlasTexels) {

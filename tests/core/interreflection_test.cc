@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "quad_mesh.h"
 #include "wall_bounce.h"
 
 namespace relume {
@@ -14,23 +15,14 @@ constexpr float kRho = 0.5f;
 constexpr double kFlash = 3.0;
 constexpr float kWallX = 0.3f;
 
-void AddQuad(Mesh* mesh, const glm::vec3 (&corners)[4], glm::vec2 uv0, glm::vec2 uv1) {
-  const uint32_t base = uint32_t(mesh->positions.size());
-  for (const glm::vec3& p : corners) mesh->positions.push_back(p);
-  const glm::vec2 uv[4] = {uv0, {uv1.x, uv0.y}, uv1, {uv0.x, uv1.y}};
-  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
-    mesh->faces.push_back(f + base);
-    for (int k = 0; k < 3; ++k) mesh->corner_uvs.push_back(uv[f[k]]);
-  }
-}
-
 // A 2 m plane at z = 0, facing up, and optionally a 1 m tall wall at x = 0.3 facing -x.
 Mesh Scene(bool wall) {
   Mesh mesh;
-  AddQuad(&mesh, {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}}, {0.0f, 0.0f}, {0.6f, 0.6f});
+  testing::AppendQuad(&mesh, testing::SquareCorners(glm::vec3(0.0f), 1.0f), {0.0f, 0.0f},
+                      {0.6f, 0.6f});
   if (wall) {
-    AddQuad(&mesh, {{kWallX, -1, 0}, {kWallX, -1, 1}, {kWallX, 1, 1}, {kWallX, 1, 0}},
-            {0.65f, 0.65f}, {0.95f, 0.95f});
+    testing::AppendQuad(&mesh, {{{kWallX, -1, 0}, {kWallX, -1, 1}, {kWallX, 1, 1}, {kWallX, 1, 0}}},
+                        {0.65f, 0.65f}, {0.95f, 0.95f});
   }
   mesh.ComputeNormals();
   return mesh;

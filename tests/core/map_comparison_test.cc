@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "quad_mesh.h"
 #include "test_paths.h"
 
 namespace relume {
@@ -15,15 +16,7 @@ constexpr int kRes = 32;
 // One quad covering most of UV space, every texel seen by 4 photos; fitted maps constant.
 Bundle QuadBundle() {
   Bundle b;
-  b.mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
-    b.mesh.faces.push_back(f);
-    for (int k = 0; k < 3; ++k) {
-      const glm::vec3 p = b.mesh.positions[f[k]];
-      b.mesh.corner_uvs.push_back(glm::vec2(0.05f) + 0.9f * glm::vec2(p.x, p.y));
-    }
-  }
-  b.mesh.ComputeNormals();
+  b.mesh = testing::SquareMesh({0.5f, 0.5f, 0.0f}, 0.5f, {0.05f, 0.05f}, {0.95f, 0.95f});
   b.atlas = RasterizeAtlas(b.mesh, kRes);
   b.maps.diffuse_albedo = Image(kRes, kRes, 3, 0.51f);  // truth 0.5: 40 dB
   b.maps.specular_f0 = Image(kRes, kRes, 3, 0.04f);

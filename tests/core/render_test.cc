@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "quad_mesh.h"
 #include "relume/brdf.h"
 #include "relume/envmap.h"
 #include "relume/error.h"
@@ -18,16 +19,7 @@ namespace {
 constexpr float kRho = 0.5f;
 
 void AddQuad(Mesh* mesh, glm::vec3 c, float half, glm::vec2 uv0, glm::vec2 uv1) {
-  const uint32_t base = uint32_t(mesh->positions.size());
-  mesh->positions.push_back(c + glm::vec3(-half, -half, 0));
-  mesh->positions.push_back(c + glm::vec3(half, -half, 0));
-  mesh->positions.push_back(c + glm::vec3(half, half, 0));
-  mesh->positions.push_back(c + glm::vec3(-half, half, 0));
-  const glm::vec2 uv[4] = {uv0, {uv1.x, uv0.y}, uv1, {uv0.x, uv1.y}};
-  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
-    mesh->faces.push_back(f + base);
-    for (int k = 0; k < 3; ++k) mesh->corner_uvs.push_back(uv[f[k]]);
-  }
+  testing::AppendQuad(mesh, testing::SquareCorners(c, half), uv0, uv1);
 }
 
 // A camera 1 m above the origin looking straight down (-Z), 64x64 pixels.
@@ -190,17 +182,10 @@ TEST(Render, ConstantEnvironmentOnDiffusePlane) {
 // the wall reflects: (rho/pi) \int_wall (rho/pi) E(y) cos_x cos_y / d^2 dA.
 TEST(Render, OneBounceMatchesQuadrature) {
   Bundle bundle = PlaneBundle(false);
-  const uint32_t base = uint32_t(bundle.mesh.positions.size());
   const float wall_x = 0.3f;
-  for (const glm::vec3& p : {glm::vec3(wall_x, -1, 0), glm::vec3(wall_x, -1, 1),
-                             glm::vec3(wall_x, 1, 1), glm::vec3(wall_x, 1, 0)}) {
-    bundle.mesh.positions.push_back(p);
-  }
-  const glm::vec2 uv[4] = {{0.82f, 0.82f}, {0.82f, 0.98f}, {0.98f, 0.98f}, {0.98f, 0.82f}};
-  for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
-    bundle.mesh.faces.push_back(f + base);
-    for (int k = 0; k < 3; ++k) bundle.mesh.corner_uvs.push_back(uv[f[k]]);
-  }
+  testing::AppendQuad(&bundle.mesh,
+                      {{{wall_x, -1, 0}, {wall_x, -1, 1}, {wall_x, 1, 1}, {wall_x, 1, 0}}},
+                      {0.82f, 0.82f}, {0.98f, 0.98f});
   bundle.mesh.ComputeNormals();
   ASSERT_LT(bundle.mesh.NormalAt(uint32_t(bundle.mesh.faces.size() - 1), 0.3f, 0.3f).x, -0.99f);
   bundle.atlas = RasterizeAtlas(bundle.mesh, 64);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "quad_mesh.h"
+
 namespace relume {
 namespace {
 
@@ -11,19 +13,8 @@ namespace {
 // so that A's right edge and B's left edge are atlas neighbours.
 Mesh TwoDistantSquares() {
   Mesh mesh;
-  const float h = 0.01f;
-  for (float z : {0.0f, 0.5f}) {
-    for (const glm::vec2& p :
-         {glm::vec2(-h, -h), glm::vec2(h, -h), glm::vec2(h, h), glm::vec2(-h, h)}) {
-      mesh.positions.push_back({p.x, p.y, z});
-    }
-  }
-  mesh.faces = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
-  const glm::vec2 uv[8] = {{0, 0},    {0.5f, 0}, {0.5f, 1}, {0, 1},
-                           {0.5f, 0}, {1, 0},    {1, 1},    {0.5f, 1}};
-  for (const glm::uvec3& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
-  }
+  testing::AppendQuad(&mesh, testing::SquareCorners({0, 0, 0}, 0.01f), {0, 0}, {0.5f, 1});
+  testing::AppendQuad(&mesh, testing::SquareCorners({0, 0, 0.5f}, 0.01f), {0.5f, 0}, {1, 1});
   mesh.ComputeNormals();
   return mesh;
 }

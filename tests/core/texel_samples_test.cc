@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "quad_mesh.h"
 #include "relume/error.h"
 #include "relume/files.h"
 #include "relume/image.h"
@@ -19,15 +20,7 @@ namespace fs = std::filesystem;
 
 // A 1 m x 1 m quad in z = 0: world (x, y) = uv mapped from [u0, u1] x [v0, v1] to [0,1]^2.
 Mesh QuadMesh(float u0, float v0, float u1, float v1) {
-  Mesh mesh;
-  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  mesh.faces = {{0, 1, 2}, {0, 2, 3}};
-  const glm::vec2 uv[4] = {{u0, v0}, {u1, v0}, {u1, v1}, {u0, v1}};
-  for (const glm::uvec3& f : mesh.faces) {
-    for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
-  }
-  mesh.ComputeNormals();
-  return mesh;
+  return testing::SquareMesh({0.5f, 0.5f, 0.0f}, 0.5f, {u0, v0}, {u1, v1});
 }
 
 void WriteBytes(const fs::path& path, const std::vector<uint8_t>& bytes) {

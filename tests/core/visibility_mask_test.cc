@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "quad_mesh.h"
 #include "relume/mesh.h"
 #include "relume/sampling.h"
 
@@ -28,20 +29,9 @@ TEST(VisibilityMask, CellsRoundTripOverTheHemisphere) {
 // straight up is blocked and a direction 80° off the normal is open.
 TEST(VisibilityMask, RoofShadowsTheZenithNotTheHorizon) {
   Mesh mesh;
-  auto quad = [&](glm::vec3 c, float half, glm::vec2 uv0, glm::vec2 uv1) {
-    const uint32_t base = uint32_t(mesh.positions.size());
-    for (const glm::vec2 o :
-         {glm::vec2(-1, -1), glm::vec2(1, -1), glm::vec2(1, 1), glm::vec2(-1, 1)}) {
-      mesh.positions.push_back(c + half * glm::vec3(o, 0.0f));
-    }
-    const glm::vec2 uv[4] = {uv0, {uv1.x, uv0.y}, uv1, {uv0.x, uv1.y}};
-    for (const glm::uvec3 f : {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)}) {
-      mesh.faces.push_back(f + base);
-      for (int k = 0; k < 3; ++k) mesh.corner_uvs.push_back(uv[f[k]]);
-    }
-  };
-  quad({0, 0, 0}, 1.0f, {0.0f, 0.0f}, {0.6f, 0.6f});
-  quad({0, 0, 0.1f}, 0.2f, {0.7f, 0.7f}, {0.9f, 0.9f});
+  testing::AppendQuad(&mesh, testing::SquareCorners({0, 0, 0}, 1.0f), {0.0f, 0.0f}, {0.6f, 0.6f});
+  testing::AppendQuad(&mesh, testing::SquareCorners({0, 0, 0.1f}, 0.2f), {0.7f, 0.7f},
+                      {0.9f, 0.9f});
   mesh.ComputeNormals();
   const TexelAtlas atlas = RasterizeAtlas(mesh, 64);
   const RayScene scene(mesh);
