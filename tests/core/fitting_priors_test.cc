@@ -32,10 +32,8 @@ TEST(FitMaterials, FillsMapsAtAtlasTexels) {
   const Mesh mesh = QuadMesh(0.01f);
   const TexelAtlas atlas = RasterizeAtlas(mesh, 8);
   ASSERT_EQ(atlas.Count(), 64u);
-  Material truth;
-  truth.diffuse_albedo = {0.7f, 0.4f, 0.2f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.3f;
+  const Material truth{
+      .diffuse_albedo = {0.7f, 0.4f, 0.2f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.3f};
   const Synthetic base = MakeTexel(truth, 40);
   SampleStack stack;
   stack.offsets.push_back(0);

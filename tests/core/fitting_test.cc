@@ -61,10 +61,8 @@ TexelFit Fit(const Synthetic& s, const glm::vec3& diffuse_estimate,
 class DielectricFit : public ::testing::TestWithParam<float> {};
 
 TEST_P(DielectricFit, RecoversParameters) {
-  Material truth;
-  truth.diffuse_albedo = {0.6f, 0.35f, 0.15f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = GetParam();
+  const Material truth{
+      .diffuse_albedo = {0.6f, 0.35f, 0.15f}, .specular_f0 = glm::vec3(0.04f), .alpha = GetParam()};
   const Synthetic s = MakeTexel(truth, 64);
   // The separate stage's estimate is biased by the specular tail: start 15 % off.
   const TexelFit fit = Fit(s, truth.diffuse_albedo * 1.15f);
@@ -75,10 +73,8 @@ TEST_P(DielectricFit, RecoversParameters) {
 INSTANTIATE_TEST_SUITE_P(Alphas, DielectricFit, ::testing::Values(0.1f, 0.3f));
 
 TEST(FitTexel, RecoversMetal) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.0f);
-  truth.specular_f0 = {0.9f, 0.6f, 0.3f};
-  truth.alpha = 0.2f;
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.0f), .specular_f0 = {0.9f, 0.6f, 0.3f}, .alpha = 0.2f};
   const Synthetic s = MakeTexel(truth, 64, glm::vec3(0.2f, -0.1f, 1.0f));
   const TexelFit fit = Fit(s, glm::vec3(0.03f));
   ExpectRecovered(truth, fit);
@@ -103,10 +99,8 @@ Synthetic Clip(Synthetic s, float top = 1.0f) {
 // dielectric prior then picks a dim, wide lobe; the metal hypothesis keeps the hue the data
 // show and the reflectance of a metal, and with it alpha.
 TEST(FitTexel, ClippedMetalTakesTheMetalHypothesis) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.0f);
-  truth.specular_f0 = {0.92f, 0.72f, 0.5f};
-  truth.alpha = 0.12f;
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.0f), .specular_f0 = {0.92f, 0.72f, 0.5f}, .alpha = 0.12f};
   const Synthetic s = Clip(MakeTexel(truth, 64));
   int clipped = 0;
   for (const Observation& o : s.obs) clipped += int(o.saturated != 0);
@@ -135,10 +129,8 @@ TEST(FitTexel, ClippedMetalTakesTheMetalHypothesis) {
 // noise: at 0.005 (five times a JPEG's steps there) every tail sample sits inside the floor,
 // the priors decide, and the copper comes out a dim dielectric (F0 0.15, alpha 0.13).
 TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.0f);
-  truth.specular_f0 = {0.95f, 0.64f, 0.54f};
-  truth.alpha = 0.046f;
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.0f), .specular_f0 = {0.95f, 0.64f, 0.54f}, .alpha = 0.046f};
   Synthetic photographed = MakeTexel(truth, 64);
   AddNoise(&photographed, 0.02f);
   // Keep the photos whose halfway vector is 16 degrees or more off the normal, and the one
@@ -178,10 +170,8 @@ TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
 // of a narrow bright lobe against a wide dim one over a dark diffuse). Weighting each residual
 // by (n.v)^3, the grazing views counted a hundredth as much and the priors picked the paint.
 TEST(FitTexel, MetalSeenOnlyFarFromItsPeakIsReadFromItsGrazingViews) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.0f);
-  truth.specular_f0 = {0.95f, 0.64f, 0.54f};
-  truth.alpha = 0.12f;
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.0f), .specular_f0 = {0.95f, 0.64f, 0.54f}, .alpha = 0.12f};
   Synthetic s = MakeTexel(truth, 24, {0, 0, 1}, 45.0f, 82.0f);
   AddNoise(&s, 0.02f);
   for (const Observation& o : s.obs) ASSERT_GT(HalfwayAngle(s, o), 40.0f);
@@ -202,10 +192,8 @@ TEST(FitTexel, MetalSeenOnlyFarFromItsPeakIsReadFromItsGrazingViews) {
 // readings still measure the lobe; were every channel of a clipped sample only a bound, the
 // peak would say little and alpha would come out a fifth too narrow (0.31 here).
 TEST(FitTexel, AChannelThatDidNotClipStillMeasures) {
-  Material truth;
-  truth.diffuse_albedo = {0.08f, 0.3f, 0.6f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.4f;
+  const Material truth{
+      .diffuse_albedo = {0.08f, 0.3f, 0.6f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.4f};
   Synthetic photographed = MakeTexel(truth, 64);
   // Noise, so that the data do not pin alpha without the peak.
   AddNoise(&photographed, 0.04f);
@@ -224,10 +212,8 @@ TEST(FitTexel, AChannelThatDidNotClipStillMeasures) {
 // the edge beyond it, and reads darker. Those views are the diffuse term's least reliable,
 // and their noise grows with the diffuse radiance they carry (`grazing_diffuse_noise`).
 TEST(FitTexel, GrazingViewsAcrossAnEdgeDoNotDarkenTheAlbedo) {
-  Material truth;
-  truth.diffuse_albedo = {0.5f, 0.3f, 0.15f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.3f;
+  const Material truth{
+      .diffuse_albedo = {0.5f, 0.3f, 0.15f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.3f};
   Synthetic s = MakeTexel(truth, 48, {0, 0, 1}, 0.0f, 84.0f);
   // The further the view grazes, the more of the darker paint its pixel takes in.
   int blurred = 0;
@@ -252,10 +238,8 @@ TEST(FitTexel, GrazingViewsAcrossAnEdgeDoNotDarkenTheAlbedo) {
 // A black glossy dielectric has little diffuse too, but its unclipped highlight pins F0 near
 // 0.04: the metal hypothesis must not win there.
 TEST(FitTexel, DarkDielectricStaysDielectric) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.02f);
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.1f;
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.02f), .specular_f0 = glm::vec3(0.04f), .alpha = 0.1f};
   const Synthetic s = Clip(MakeTexel(truth, 64));
   const TexelFit fit = Fit(s, truth.diffuse_albedo);
   EXPECT_NEAR(fit.material.specular_f0.x, 0.04f, 0.006f);
@@ -263,10 +247,8 @@ TEST(FitTexel, DarkDielectricStaysDielectric) {
 }
 
 TEST(FitTexel, TiltedNormalDielectric) {
-  Material truth;
-  truth.diffuse_albedo = {0.2f, 0.5f, 0.8f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.2f;
+  const Material truth{
+      .diffuse_albedo = {0.2f, 0.5f, 0.8f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.2f};
   const Synthetic s = MakeTexel(truth, 48, glm::vec3(-0.5f, 0.3f, 0.8f));
   ExpectRecovered(truth, Fit(s, truth.diffuse_albedo * 0.9f));
 }
@@ -274,10 +256,8 @@ TEST(FitTexel, TiltedNormalDielectric) {
 // The mesh normal is 6 degrees off the surface the photos saw (a mesh from photogrammetry):
 // the fit moves it back, and recovers the material as if the mesh had been right.
 TEST(FitTexel, RefinesANormalTheMeshGotWrong) {
-  Material truth;
-  truth.diffuse_albedo = {0.6f, 0.35f, 0.15f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.2f;
+  const Material truth{
+      .diffuse_albedo = {0.6f, 0.35f, 0.15f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.2f};
   const Synthetic s = MakeTexel(truth, 64);
   const glm::vec3 wrong = glm::normalize(s.n + std::tan(glm::radians(6.0f)) * glm::vec3(1, 0, 0));
   auto angle_deg = [&](const glm::vec3& n) {
@@ -297,10 +277,8 @@ TEST(FitTexel, RefinesANormalTheMeshGotWrong) {
 }
 
 TEST(FitTexel, TooFewSamplesKeepPrior) {
-  Material truth;
-  truth.diffuse_albedo = {0.5f, 0.5f, 0.5f};
-  truth.specular_f0 = glm::vec3(0.5f);
-  truth.alpha = 0.1f;
+  const Material truth{
+      .diffuse_albedo = {0.5f, 0.5f, 0.5f}, .specular_f0 = glm::vec3(0.5f), .alpha = 0.1f};
   Synthetic s = MakeTexel(truth, 64);
   FitOptions options;
   const glm::vec3 estimate(0.4f, 0.3f, 0.2f);
@@ -324,8 +302,7 @@ TEST(FitTexel, TooFewSamplesKeepPrior) {
 }
 
 TEST(FitTexel, ConfidenceGrowsWithSamples) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.5f);
+  const Material truth{.diffuse_albedo = glm::vec3(0.5f)};
   const Synthetic s = MakeTexel(truth, 64);
   FitOptions options;
   const TexelFit few =
@@ -340,10 +317,8 @@ TEST(FitTexel, ConfidenceGrowsWithSamples) {
 // 22 degrees from it, over three alphas out, so the samples saw the lobe's tail only, and the
 // confidence map says so.
 TEST(FitTexel, ConfidenceSaysWhenThePeakWasNotSeen) {
-  Material truth;
-  truth.diffuse_albedo = glm::vec3(0.5f);
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.1f;
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.5f), .specular_f0 = glm::vec3(0.04f), .alpha = 0.1f};
   const Synthetic s = MakeTexel(truth, 64);
   const TexelFit all = Fit(s, truth.diffuse_albedo);
   EXPECT_EQ(all.lobe_coverage, 1.0f);
@@ -362,10 +337,8 @@ TEST(FitTexel, ConfidenceSaysWhenThePeakWasNotSeen) {
 // vector would lie inside the lobe and the texel would call itself seen (0.9); measured
 // against the narrowest alpha the samples allow, it says the peak was missed.
 TEST(FitTexel, ConfidenceDoesNotCountAWideFittedLobesTailAsItsPeak) {
-  Material truth;
-  truth.diffuse_albedo = {0.6f, 0.53f, 0.15f};
-  truth.specular_f0 = glm::vec3(0.04f);
-  truth.alpha = 0.073f;
+  const Material truth{
+      .diffuse_albedo = {0.6f, 0.53f, 0.15f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.073f};
   Synthetic s = MakeTexel(truth, 64);
   std::erase_if(s.obs, [&](const Observation& o) { return HalfwayAngle(s, o) < 16.0f; });
   ASSERT_GE(s.obs.size(), 24u);
