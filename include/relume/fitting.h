@@ -41,6 +41,10 @@ struct FitOptions {
   // radiance times (1/(n.v) - 1). A dark texel's grazing views, a metal's tail, keep their
   // weight; a bright paint's count about as little as under (n.v)^3.
   float grazing_diffuse_noise = 0.2f;
+  // A sample's noise also gains this share of the light its reflection shows of the object
+  // (FlashReflection), an estimate that takes every surface for a diffuse one: around a metal
+  // it is often several times too bright at grazing views.
+  float reflection_noise = 1.0f;
   // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
   // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior). Neighbours
   // are texels near in the atlas whose surface points are near in 3D too: the atlas packs
@@ -127,10 +131,12 @@ struct TexelFit {
 // Fits one texel from its observations; clipped samples are censored (lower bounds).
 // `indirect`, when given, holds per observation the flash light that reached the texel off
 // the rest of the object (FlashInterreflection): it lights the diffuse term besides the flash.
+// `reflected`, when given, holds per observation the radiance of the flash-lit object in the
+// texel's mirror direction (FlashReflection): F0 reflects it besides the flash's own lobe.
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const TexelPrior& prior, const FitOptions& options,
-                  const glm::vec3* indirect = nullptr);
+                  const glm::vec3* indirect = nullptr, const glm::vec3* reflected = nullptr);
 // The same with the options' dielectric prior around `diffuse_estimate`.
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
@@ -148,6 +154,7 @@ struct FitSummary {
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
                           const std::vector<PhotoGeometry>& photos, double flash_intensity,
                           const Image& diffuse_estimate, const FitOptions& options,
-                          FitSummary* summary, const std::vector<glm::vec3>* indirect = nullptr);
+                          FitSummary* summary, const std::vector<glm::vec3>* indirect = nullptr,
+                          const std::vector<glm::vec3>* reflected = nullptr);
 
 }  // namespace relume

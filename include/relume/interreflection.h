@@ -22,4 +22,13 @@ std::vector<glm::vec3> FlashInterreflection(const TexelAtlas& atlas, const Sampl
                                             const std::vector<PhotoGeometry>& photos,
                                             double flash_intensity, const Image& albedo, int rays);
 
+// For every observation, the radiance of the rest of the object, lit by that photo's flash,
+// seen in the texel's specular reflection: the mean over `rays` directions drawn from a GGX
+// lobe of width `lobe_alpha` about the view's mirror direction, weighted as VNDF sampling asks.
+// Multiplied by F0 it is what a glossy surface in a concavity shows of the walls around it.
+std::vector<glm::vec3> FlashReflection(const TexelAtlas& atlas, const SampleStack& samples,
+                                       const Mesh& mesh, const std::vector<PhotoGeometry>& photos,
+                                       double flash_intensity, const Image& albedo, int rays,
+                                       float lobe_alpha);
+
 }  // namespace relume

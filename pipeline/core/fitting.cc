@@ -34,6 +34,7 @@ void FitOptions::Check() const {
   if (!(noise_relative >= 0)) Fail("--noise-relative must not be negative");
   if (!(robust_scale > 0)) Fail("--robust-scale must be positive");
   if (!(grazing_diffuse_noise >= 0)) Fail("--grazing-diffuse-noise must not be negative");
+  if (!(reflection_noise >= 0)) Fail("--reflection-noise must not be negative");
   if (!(view_weight_exponent >= 0 && view_weight_exponent <= 16)) {
     Fail("--view-weight-exponent must be in [0, 16]");
   }
@@ -80,11 +81,12 @@ struct FitSample {
   float irradiance;  // E (n.l) / r^2
   float n_dot_l, n_dot_v, n_dot_h;
   glm::vec3 radiance;
-  float weight;        // 1 / expected noise scale of this measurement
-  uint32_t censored;   // bit c: channel c clipped, only a prediction below it is an error
-  glm::vec3 l, v, h;   // unit directions to the flash and camera, and their halfway vector
-  float e_over_r2;     // E / r^2
-  glm::vec3 indirect;  // flash irradiance off the rest of the object (lights the diffuse term)
+  float weight;         // 1 / expected noise scale of this measurement
+  uint32_t censored;    // bit c: channel c clipped, only a prediction below it is an error
+  glm::vec3 l, v, h;    // unit directions to the flash and camera, and their halfway vector
+  float e_over_r2;      // E / r^2
+  glm::vec3 indirect;   // flash irradiance off the rest of the object (lights the diffuse term)
+  glm::vec3 reflected;  // radiance of the flash-lit object in the mirror direction (times F0)
 };
 
 // The cosines of every sample against normal `n` (after the fit moved it).
@@ -198,8 +200,8 @@ struct TexelCost {
         lobe = LobeOfLogAlpha(s, p[6]);
       }
       for (int c = 0; c < 3; ++c) {
-        const T predicted =
-            (irradiance + T(s.indirect[c])) * p[c] / T(kPi) + irradiance * p[3 + c] * lobe;
+        const T predicted = (irradiance + T(s.indirect[c])) * p[c] / T(kPi) +
+                            p[3 + c] * (irradiance * lobe + T(s.reflected[c]));
         residuals[3 * i + c] =
             T(robust_scale) * Robust(Residual(predicted, s, c) / T(robust_scale));
       }
@@ -306,9 +308,9 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
   for (size_t i = 0; i < samples.size(); ++i) {
     const FitSample& s = samples[i];
     lobes[i] = Lobe(s, alpha, smith_g);
-    const double a = s.irradiance * lobes[i] * s.weight;
     for (int c = 0; c < 3; ++c) {
       if (((s.censored >> c) & 1u) != 0) continue;
+      const double a = (s.irradiance * lobes[i] + s.reflected[c]) * s.weight;
       const double b =
           (s.radiance[c] - (s.irradiance + s.indirect[c]) * prior.diffuse[c] / kPi) * s.weight;
       num[c] += a * b;
@@ -324,7 +326,7 @@ double GridCost(const std::vector<FitSample>& samples, const TexelPrior& prior, 
     const FitSample& s = samples[i];
     for (int c = 0; c < 3; ++c) {
       const double r = Residual(double((s.irradiance + s.indirect[c]) * prior.diffuse[c] / kPi +
-                                       s.irradiance * (*f0)[c] * lobes[i]),
+                                       (*f0)[c] * (s.irradiance * lobes[i] + s.reflected[c])),
                                 s, c);
       cost += r * r;
     }
@@ -385,7 +387,8 @@ TexelPrior MetalPrior(const TexelPrior& base, const glm::vec3& f0_colour,
 
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observation* obs,
                   size_t count, const std::vector<PhotoGeometry>& photos, double flash_intensity,
-                  const TexelPrior& prior, const FitOptions& options, const glm::vec3* indirect) {
+                  const TexelPrior& prior, const FitOptions& options, const glm::vec3* indirect,
+                  const glm::vec3* reflected) {
   const glm::vec3 n = options.refine_normals && glm::dot(prior.normal, prior.normal) > 0.5f
                           ? prior.normal
                           : mesh_normal;
@@ -401,11 +404,13 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
     // the diffuse samples while still letting them set F0 and alpha.
     const float noise = options.noise_floor + options.noise_relative * luminance +
-                        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse;
+                        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse +
+                        (reflected ? options.reflection_noise * Luminance(reflected[i]) : 0.0f);
     samples.push_back({irradiance, g.n_dot_l, g.n_dot_v, std::max(g.n_dot_h, 0.0f), obs[i].radiance,
                        std::pow(g.n_dot_v, options.view_weight_exponent) / noise, obs[i].saturated,
                        g.l, g.v, g.h, float(flash_intensity / g.r2),
-                       indirect ? indirect[i] : glm::vec3(0.0f)});
+                       indirect ? indirect[i] : glm::vec3(0.0f),
+                       reflected ? reflected[i] : glm::vec3(0.0f)});
   }
   TexelFit fit;
   fit.samples = int(samples.size());
@@ -495,7 +500,7 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     const float lobe = Lobe(s, m.alpha, options.smith_g);
     for (int c = 0; c < 3; ++c) {
       const double predicted = (s.irradiance + s.indirect[c]) * m.diffuse_albedo[c] / kPi +
-                               s.irradiance * m.specular_f0[c] * lobe;
+                               m.specular_f0[c] * (s.irradiance * lobe + s.reflected[c]);
       const double r = Residual(predicted, s, c) / s.weight;
       sum_sq += r * r;
       sum_signal += s.radiance[c];
@@ -515,7 +520,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
 MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
                           const std::vector<PhotoGeometry>& photos, double flash_intensity,
                           const Image& diffuse_estimate, const FitOptions& options,
-                          FitSummary* summary, const std::vector<glm::vec3>* indirect) {
+                          FitSummary* summary, const std::vector<glm::vec3>* indirect,
+                          const std::vector<glm::vec3>* reflected) {
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   const int res = atlas.resolution;
@@ -537,7 +543,8 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
   auto fit_with = [&](size_t t, const TexelPrior& prior) {
     return FitTexel(atlas.positions[t], atlas.normals[t], samples.Begin(t), samples.CountAt(t),
                     photos, flash_intensity, prior, options,
-                    indirect ? indirect->data() + samples.offsets[t] : nullptr);
+                    indirect ? indirect->data() + samples.offsets[t] : nullptr,
+                    reflected ? reflected->data() + samples.offsets[t] : nullptr);
   };
   fit_pass("texels fitted (pass 1: per texel)",
            [&](size_t t) { return fit_with(t, base_prior(t)); });

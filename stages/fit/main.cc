@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   relume::FitOptions options;
   bool force = false, no_smith = false, no_metal = false;
   int interreflection_rays = 16;
+  int reflection_rays = 4;
+  float reflection_alpha = 0.1f;
   // The photos' blur (px, standard deviation): a camera's lens and demosaicing, or in the
   // synthetic shoots the renderer's Blackman-Harris pixel filter (0.29 px) with their
   // textures' bilinear lookups about as wide again.
@@ -109,6 +111,19 @@ int main(int argc, char** argv) {
                        "of the object, which the diffuse fit then accounts for (0: ignore it)")
             ->check(CLI::Range(0, 1024))
             ->capture_default_str();
+        app.add_option("--reflection-rays", reflection_rays,
+                       "Rays per sample that find the flash-lit object in the texel's specular "
+                       "reflection, which the fit's F0 then reflects as well (0: ignore it)")
+            ->check(CLI::Range(0, 256))
+            ->capture_default_str();
+        app.add_option("--reflection-alpha", reflection_alpha,
+                       "GGX alpha of the lobe those rays are drawn from")
+            ->check(CLI::Range(0.01f, 1.0f))
+            ->capture_default_str();
+        app.add_option("--reflection-noise", options.reflection_noise,
+                       "A sample's extra noise: this share of the light seen in its reflection "
+                       "(the estimate takes every surface for diffuse, a metal's too)")
+            ->capture_default_str();
         app.add_flag("--no-metal-hypothesis", no_metal,
                      "Fit every texel as a dielectric (no metal refit of diffuse-free texels)");
         app.add_option("--metal-f0", options.metal_f0,
@@ -159,6 +174,9 @@ int main(int argc, char** argv) {
             {"view_weight_exponent", options.view_weight_exponent},
             {"grazing_diffuse_noise", options.grazing_diffuse_noise},
             {"interreflection_rays", interreflection_rays},
+            {"reflection_rays", reflection_rays},
+            {"reflection_alpha", reflection_alpha},
+            {"reflection_noise", options.reflection_noise},
             {"metal_hypothesis", options.metal_hypothesis},
             {"metal_f0", options.metal_f0},
             {"metal_max_diffuse", options.metal_max_diffuse},
@@ -177,18 +195,23 @@ int main(int argc, char** argv) {
         const relume::Image diffuse =
             relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
         const std::vector<relume::PhotoGeometry> photos = relume::PhotoGeometries(cameras, flash);
-        std::vector<glm::vec3> indirect;
-        if (interreflection_rays > 0) {
-          // Under the flash a concavity also receives light off its own walls, which the
-          // separate stage's diffuse estimate lights.
-          indirect = relume::FlashInterreflection(
-              atlas, samples, relume::ReadMesh(ws / "mesh" / "mesh.obj"), photos, flash.intensity,
-              diffuse, interreflection_rays);
+        // Under the flash a concavity also receives light off its own walls, which the separate
+        // stage's diffuse estimate lights: the diffuse term takes it in, and a glossy surface
+        // shows those walls in its reflection (on torus_metal's inner ring, metal otherwise
+        // fitted with a diffuse albedo of 0.07 where it has none).
+        std::vector<glm::vec3> indirect, reflected;
+        if (interreflection_rays > 0 || reflection_rays > 0) {
+          const relume::Mesh mesh = relume::ReadMesh(ws / "mesh" / "mesh.obj");
+          indirect = relume::FlashInterreflection(atlas, samples, mesh, photos, flash.intensity,
+                                                  diffuse, interreflection_rays);
+          reflected = relume::FlashReflection(atlas, samples, mesh, photos, flash.intensity,
+                                              diffuse, reflection_rays, reflection_alpha);
         }
         relume::FitSummary summary;
         relume::MaterialMaps maps =
             relume::FitMaterials(atlas, samples, photos, flash.intensity, diffuse, options,
-                                 &summary, interreflection_rays > 0 ? &indirect : nullptr);
+                                 &summary, interreflection_rays > 0 ? &indirect : nullptr,
+                                 reflection_rays > 0 ? &reflected : nullptr);
         spdlog::info(
             "{} of {} texels fitted in {:.1f} s ({:.0f} texels/s), mean relative RMS {:.3f}",
             summary.fitted, summary.texels, summary.seconds,

@@ -58,6 +58,28 @@ TexelFit Fit(const Synthetic& s, const glm::vec3& diffuse_estimate,
                   options);
 }
 
+// A metal in a concavity also shows, in its reflection, the walls the flash lit around it: a
+// glow that changes slowly from photo to photo. Told what its reflection holds, the fit keeps
+// the metal free of diffuse; not told, it takes the glow for a diffuse albedo.
+TEST(FitTexel, MetalReflectingLitWallsTakesNoDiffuse) {
+  const Material truth{
+      .diffuse_albedo = glm::vec3(0.0f), .specular_f0 = {0.9f, 0.6f, 0.3f}, .alpha = 0.2f};
+  Synthetic s = MakeTexel(truth, 64);
+  std::vector<glm::vec3> reflected;
+  for (size_t i = 0; i < s.obs.size(); ++i) {
+    reflected.push_back(glm::vec3(0.05f, 0.04f, 0.03f) * (1.0f + 0.3f * std::sin(float(i))));
+    s.obs[i].radiance += truth.specular_f0 * reflected.back();
+  }
+  const FitOptions options;
+  const TexelPrior prior = DielectricPrior(glm::vec3(0.03f), options);
+  const TexelFit told = FitTexel(s.x, s.n, s.obs.data(), s.obs.size(), s.photos, kFlash, prior,
+                                 options, nullptr, reflected.data());
+  ExpectRecovered(truth, told);
+  const TexelFit not_told =
+      FitTexel(s.x, s.n, s.obs.data(), s.obs.size(), s.photos, kFlash, prior, options);
+  EXPECT_GT(not_told.material.diffuse_albedo.x, 0.02f);
+}
+
 class DielectricFit : public ::testing::TestWithParam<float> {};
 
 TEST_P(DielectricFit, RecoversParameters) {
@@ -376,6 +398,9 @@ TEST(FitOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.grazing_diffuse_noise = -0.1f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.reflection_noise = -0.1f;
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.neighbourhood_f0_sigma = 0.0f;

@@ -91,5 +91,35 @@ TEST(FlashInterreflection, NothingOnALonePlaneOrWithoutRays) {
   }
 }
 
+// A texel on the plane whose mirror direction, seen from the flash's camera, meets the wall
+// sees in its reflection the wall's flash-lit radiance there: (rho/pi) E cos_y / r^2. One whose
+// mirror direction leaves the scene sees nothing.
+TEST(FlashReflection, SeesTheLitWallInTheMirrorDirection) {
+  const glm::vec3 camera(-0.3f, 0.0f, 0.3f);
+  const Mesh mesh = Scene(true);
+  const FlashScene s = MakeScene(mesh, camera);
+  const std::vector<glm::vec3> reflected =
+      FlashReflection(s.atlas, s.samples, mesh, s.photos, kFlash, s.albedo, 16, 0.02f);
+  ASSERT_EQ(reflected.size(), s.samples.obs.size());
+  const size_t t = NearestTexel(s.atlas, glm::vec3(0.0f));
+  const glm::vec3 x = s.atlas.positions[t];
+  // The mirror direction from x meets the wall at height z = 0.3 - x.x (the camera is at 45°).
+  const glm::vec3 v = glm::normalize(camera - x);
+  const glm::vec3 d = glm::reflect(-v, glm::vec3(0, 0, 1));
+  const glm::vec3 y = x + d * ((kWallX - x.x) / d.x);
+  const glm::vec3 to_flash = camera - y;
+  const float r2 = glm::dot(to_flash, to_flash);
+  const float expected = kRho / float(kPi) * float(kFlash) * (-to_flash.x / std::sqrt(r2)) / r2;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(reflected[t][c], expected, 0.03f * expected);
+  // Farther from the wall than the camera, the mirror direction points away from it.
+  EXPECT_EQ(reflected[NearestTexel(s.atlas, glm::vec3(-0.9f, 0.0f, 0.0f))], glm::vec3(0.0f));
+  EXPECT_EQ(reflected,
+            FlashReflection(s.atlas, s.samples, mesh, s.photos, kFlash, s.albedo, 16, 0.02f));
+  for (const glm::vec3& r :
+       FlashReflection(s.atlas, s.samples, mesh, s.photos, kFlash, s.albedo, 0, 0.02f)) {
+    EXPECT_EQ(r, glm::vec3(0.0f));
+  }
+}
+
 }  // namespace
 }  // namespace relume
