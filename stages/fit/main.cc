@@ -202,10 +202,15 @@ int main(int argc, char** argv) {
         std::vector<glm::vec3> indirect, reflected;
         if (interreflection_rays > 0 || reflection_rays > 0) {
           const relume::Mesh mesh = relume::ReadMesh(ws / "mesh" / "mesh.obj");
-          indirect = relume::FlashInterreflection(atlas, samples, mesh, photos, flash.intensity,
-                                                  diffuse, interreflection_rays);
-          reflected = relume::FlashReflection(atlas, samples, mesh, photos, flash.intensity,
-                                              diffuse, reflection_rays, reflection_alpha);
+          // Each is 12 bytes a sample: only the terms asked for are held.
+          if (interreflection_rays > 0) {
+            indirect = relume::FlashInterreflection(atlas, samples, mesh, photos, flash.intensity,
+                                                    diffuse, interreflection_rays);
+          }
+          if (reflection_rays > 0) {
+            reflected = relume::FlashReflection(atlas, samples, mesh, photos, flash.intensity,
+                                                diffuse, reflection_rays, reflection_alpha);
+          }
         }
         relume::FitSummary summary;
         relume::MaterialMaps maps =
