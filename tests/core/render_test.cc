@@ -18,10 +18,6 @@ namespace {
 
 constexpr float kRho = 0.5f;
 
-void AddQuad(Mesh* mesh, glm::vec3 c, float half, glm::vec2 uv0, glm::vec2 uv1) {
-  testing::AppendQuad(mesh, testing::SquareCorners(c, half), uv0, uv1);
-}
-
 // A camera 1 m above the origin looking straight down (-Z), 64x64 pixels.
 Camera DownCamera() {
   Camera c;
@@ -39,8 +35,12 @@ Camera DownCamera() {
 // A 2 m x 2 m diffuse plane at z = 0 (and optionally a small occluder above it).
 Bundle PlaneBundle(bool occluder, glm::vec3 occluder_center = {}) {
   Bundle b;
-  AddQuad(&b.mesh, glm::vec3(0.0f), 1.0f, {0.0f, 0.0f}, {0.8f, 0.8f});
-  if (occluder) AddQuad(&b.mesh, occluder_center, 0.02f, {0.85f, 0.85f}, {0.95f, 0.95f});
+  testing::AppendQuad(&b.mesh, testing::SquareCorners(glm::vec3(0.0f), 1.0f), {0.0f, 0.0f},
+                      {0.8f, 0.8f});
+  if (occluder) {
+    testing::AppendQuad(&b.mesh, testing::SquareCorners(occluder_center, 0.02f), {0.85f, 0.85f},
+                        {0.95f, 0.95f});
+  }
   b.mesh.ComputeNormals();
   b.cameras.cameras = {DownCamera()};
   b.flash.offset_camera = {0.0, -0.06, 0.0};
@@ -377,8 +377,9 @@ TEST(Render, IbrLightsTheFittedLobeWithThePhotosReflectanceUnderAnEnvironment) {
 TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
   Bundle bundle;
   // A 2 m square ending at x = 0.3 / 400 m: the edge at image column 32.3 (fx 400, 1 m away).
-  AddQuad(&bundle.mesh, glm::vec3(0.3f / 400.0f - 1.0f, 0.0f, 0.0f), 1.0f, {0.0f, 0.0f},
-          {0.8f, 0.8f});
+  testing::AppendQuad(&bundle.mesh,
+                      testing::SquareCorners(glm::vec3(0.3f / 400.0f - 1.0f, 0.0f, 0.0f), 1.0f),
+                      {0.0f, 0.0f}, {0.8f, 0.8f});
   const Bundle plane = PlaneBundle(false);
   bundle.mesh.ComputeNormals();
   bundle.cameras = plane.cameras;
