@@ -43,7 +43,9 @@ struct FitOptions {
   float grazing_diffuse_noise = 0.2f;
   // A sample's noise also gains this share of the light its reflection shows of the object
   // (FlashReflection), an estimate that takes every surface for a diffuse one: around a metal
-  // it is often several times too bright at grazing views.
+  // it is often several times too bright at grazing views. Times the texel's F0 as the first
+  // pass fitted it (1 in that pass), since that is all of the estimate's error that reaches
+  // the reading: a dielectric's 4 % keeps its samples their weight.
   float reflection_noise = 1.0f;
   // Second pass: each texel refitted with its neighbours' median F0 and alpha as prior, so
   // a lobe glimpsed by one photo cannot turn into a sparkle (0: the base prior). Neighbours
@@ -109,6 +111,9 @@ struct TexelPrior {
   // The normal to refine about; zero: the mesh's. Its prior's width (tangent offset).
   glm::vec3 normal{0.0f};
   float normal_sigma = 0.15f;
+  // The F0 that scales the mirror-direction estimate's noise (its error is F0 times the
+  // estimate's): 1 until a first pass has fitted the texel's own.
+  float reflection_f0 = 1.0f;
 };
 
 // The options' dielectric prior around a diffuse estimate (the first pass's prior).

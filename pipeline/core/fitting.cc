@@ -403,9 +403,11 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
     const float diffuse = irradiance * prior_diffuse_luminance / float(kPi);
     // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
     // the diffuse samples while still letting them set F0 and alpha.
-    const float noise = options.noise_floor + options.noise_relative * luminance +
-                        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse +
-                        (reflected ? options.reflection_noise * Luminance(reflected[i]) : 0.0f);
+    const float noise =
+        options.noise_floor + options.noise_relative * luminance +
+        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse +
+        (reflected ? options.reflection_noise * prior.reflection_f0 * Luminance(reflected[i])
+                   : 0.0f);
     samples.push_back({irradiance, g.n_dot_l, g.n_dot_v, std::max(g.n_dot_h, 0.0f), obs[i].radiance,
                        std::pow(g.n_dot_v, options.view_weight_exponent) / noise, obs[i].saturated,
                        g.l, g.v, g.h, float(flash_intensity / g.r2),
@@ -554,7 +556,8 @@ MaterialMaps FitMaterials(const TexelAtlas& atlas, const SampleStack& samples,
     const std::vector<TexelFit> first = fits;
     const float spacing = TexelSpacing(atlas);
     fit_pass("texels fitted (pass 2: neighbourhood prior)", [&](size_t t) {
-      const TexelPrior local = NeighbourhoodPrior(atlas, first, t, spacing, options, base_prior(t));
+      TexelPrior local = NeighbourhoodPrior(atlas, first, t, spacing, options, base_prior(t));
+      local.reflection_f0 = Luminance(first[t].material.specular_f0);
       TexelFit fit = fit_with(t, local);
       // The tail alone cannot tell a polished metal from black paint: the region's material
       // wins when it explains the samples about as well (a dark dielectric's flat tail it

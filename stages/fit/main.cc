@@ -121,8 +121,9 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0.01f, 1.0f))
             ->capture_default_str();
         app.add_option("--reflection-noise", options.reflection_noise,
-                       "A sample's extra noise: this share of the light seen in its reflection "
-                       "(the estimate takes every surface for diffuse, a metal's too)")
+                       "A sample's extra noise: this share of the light seen in its reflection, "
+                       "times the first pass's F0 (the estimate takes every surface for diffuse, "
+                       "a metal's too)")
             ->capture_default_str();
         app.add_flag("--no-metal-hypothesis", no_metal,
                      "Fit every texel as a dielectric (no metal refit of diffuse-free texels)");

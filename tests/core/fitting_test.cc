@@ -80,6 +80,32 @@ TEST(FitTexel, MetalReflectingLitWallsTakesNoDiffuse) {
   EXPECT_GT(not_told.material.diffuse_albedo.x, 0.02f);
 }
 
+// A dielectric also reflects the lit walls, dimly (F0 4 %). The estimate of what it reflects
+// may be wrong where a neighbour is metal, so it adds noise; but only as much as the texel's
+// F0 lets it into the reading. Scaled by the first pass's F0, a bright estimate leaves the
+// samples their weight and the fit its albedo; scaled by 1, the prior's albedo wins.
+TEST(FitTexel, ReflectionNoiseScalesWithTheFirstPassF0) {
+  const Material truth{
+      .diffuse_albedo = {0.5f, 0.4f, 0.3f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.3f};
+  Synthetic s = MakeTexel(truth, 64);
+  double mean = 0;
+  for (const Observation& o : s.obs) mean += Luminance(o.radiance) / double(s.obs.size());
+  std::vector<glm::vec3> reflected;
+  for (size_t i = 0; i < s.obs.size(); ++i) {
+    reflected.push_back(glm::vec3(float(mean) * (1.0f + 0.3f * std::sin(float(i)))));
+    s.obs[i].radiance += truth.specular_f0 * reflected.back();
+  }
+  const FitOptions options;
+  TexelPrior prior = DielectricPrior(truth.diffuse_albedo * 1.3f, options);
+  auto fit = [&](float reflection_f0) {
+    prior.reflection_f0 = reflection_f0;
+    return FitTexel(s.x, s.n, s.obs.data(), s.obs.size(), s.photos, kFlash, prior, options, nullptr,
+                    reflected.data());
+  };
+  ExpectRecovered(truth, fit(0.04f));
+  EXPECT_GT(fit(1.0f).material.diffuse_albedo.x, 1.05f * truth.diffuse_albedo.x);
+}
+
 class DielectricFit : public ::testing::TestWithParam<float> {};
 
 TEST_P(DielectricFit, RecoversParameters) {
