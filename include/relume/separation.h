@@ -80,14 +80,19 @@ glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observat
                           double flash_intensity);
 
 // METHOD §1 and §3: each sample's specular residual S_i = I_i - (rho_d/pi) (E (n.l_i)/r_i^2
-// + E_ind,i) turned into the microfacet sample M_i = 4 S_i r_i^2 (n.v_i) / E, with rho_d the
-// fitted albedo (`diffuse` at atlas resolution). `indirect`, when given, holds E_ind per
-// observation (FlashInterreflection, with the fit's ray count): the flash light a concavity gets
-// off its own walls is diffuse, not specular, and the renderer's bounces add it again under any
-// light. The IBR renderer blends these.
+// + E_ind,i) - F0 L_refl,i turned into the microfacet sample M_i = 4 S_i r_i^2 (n.v_i) / E,
+// with rho_d the fitted albedo (`diffuse` at atlas resolution). `indirect`, when given, holds
+// E_ind per observation (FlashInterreflection, with the fit's ray count): the flash light a
+// concavity gets off its own walls is diffuse, not specular, and the renderer's bounces add it
+// again under any light. `reflected`, when given, holds L_refl (FlashReflection, as the fit
+// saw it), the lit walls seen in the mirror direction, times `specular_f0` (the fitted F0 at
+// atlas resolution): a reflection of the object under the flash, not the lobe's response to
+// it. The IBR renderer blends these.
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,
                               const Image& diffuse,
-                              const std::vector<glm::vec3>* indirect = nullptr);
+                              const std::vector<glm::vec3>* indirect = nullptr,
+                              const std::vector<glm::vec3>* reflected = nullptr,
+                              const Image* specular_f0 = nullptr);
 
 }  // namespace relume

@@ -219,37 +219,40 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
     ++result.photos_used;
     std::atomic<size_t> shadowed_samples{0};
     std::mutex merge;
-    tbb::parallel_for(
-        tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
-        [&](const tbb::blocked_range<size_t>& range) {
-          std::vector<PendingSample> local;
-          for (size_t t = range.begin(); t != range.end(); ++t) {
-            const glm::vec3& x = atlas.positions[t];
-            const glm::vec3& n = atlas.normals[t];
-            const SampleGeometry g = ObservationGeometry(x, n, photos[p]);
-            if (g.n_dot_v < options.min_cosine || g.n_dot_l < options.min_cosine) continue;
-            glm::dvec2 pixel;
-            if (!camera.Project(glm::dvec3(x), &pixel)) continue;
-            const int px = int(pixel.x), py = int(pixel.y);
-            if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold)) continue;
-            // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
-            const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
-            if (!scene.Visible(x, n, photos[p].center)) continue;
-            // In the flash's shadow the pixel records only light bounced off the rest of the
-            // object: no measurement of the flash's reflection, which is all METHOD §1 models.
-            if (!scene.Visible(x, n, photos[p].flash)) {
-              ++shadowed_samples;
-              continue;
-            }
-            const uint32_t clipped = SaturatedChannels(photo, bx, by);
-            const glm::vec3 radiance =
-                float(exposure[p]) *
-                glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
-            local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped}});
-          }
-          std::lock_guard<std::mutex> lock(merge);
-          pending.insert(pending.end(), local.begin(), local.end());
-        });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                        std::vector<PendingSample> local;
+                        for (size_t t = range.begin(); t != range.end(); ++t) {
+                          const glm::vec3& x = atlas.positions[t];
+                          const glm::vec3& n = atlas.normals[t];
+                          const SampleGeometry g = ObservationGeometry(x, n, photos[p]);
+                          if (g.n_dot_v < options.min_cosine || g.n_dot_l < options.min_cosine)
+                            continue;
+                          glm::dvec2 pixel;
+                          if (!camera.Project(glm::dvec3(x), &pixel)) continue;
+                          const int px = int(pixel.x), py = int(pixel.y);
+                          if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold))
+                            continue;
+                          // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
+                          const int bx = int(std::floor(pixel.x - 0.5)),
+                                    by = int(std::floor(pixel.y - 0.5));
+                          if (!scene.Visible(x, n, photos[p].center)) continue;
+                          // In the flash's shadow the pixel records only light bounced off the rest
+                          // of the object: no measurement of the flash's reflection, which is all
+                          // METHOD §1 models.
+                          if (!scene.Visible(x, n, photos[p].flash)) {
+                            ++shadowed_samples;
+                            continue;
+                          }
+                          const uint32_t clipped = SaturatedChannels(photo, bx, by);
+                          const glm::vec3 radiance =
+                              float(exposure[p]) *
+                              glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
+                          local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped}});
+                        }
+                        std::lock_guard<std::mutex> lock(merge);
+                        pending.insert(pending.end(), local.begin(), local.end());
+                      });
     result.shadowed_samples += shadowed_samples;
   }
   progress.Done();
@@ -285,22 +288,30 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
 
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,
-                              const Image& diffuse, const std::vector<glm::vec3>* indirect) {
+                              const Image& diffuse, const std::vector<glm::vec3>* indirect,
+                              const std::vector<glm::vec3>* reflected, const Image* specular_f0) {
   if (indirect && indirect->size() != samples.obs.size()) {
     Fail("{} interreflection values for {} samples", indirect->size(), samples.obs.size());
   }
+  if (reflected && reflected->size() != samples.obs.size()) {
+    Fail("{} reflection values for {} samples", reflected->size(), samples.obs.size());
+  }
+  if (reflected && !specular_f0) Fail("the light seen in reflection needs an F0 map to scale it");
   SampleStack out = samples;
   const float e = float(flash_intensity);
   tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
     const uint32_t texel = atlas.texel_of_index[t];
-    const glm::vec3 rho = diffuse.Rgb(int(texel % atlas.resolution), int(texel / atlas.resolution));
+    const int x = int(texel % atlas.resolution), y = int(texel / atlas.resolution);
+    const glm::vec3 rho = diffuse.Rgb(x, y);
+    const glm::vec3 f0 = reflected ? specular_f0->Rgb(x, y) : glm::vec3(0.0f);
     for (uint64_t k = out.offsets[t]; k < out.offsets[t + 1]; ++k) {
       Observation& o = out.obs[k];
       const SampleGeometry g =
           ObservationGeometry(atlas.positions[t], atlas.normals[t], photos[o.photo]);
       const glm::vec3 irradiance = glm::vec3(e * std::max(g.n_dot_l, 0.0f) / g.r2) +
                                    (indirect ? (*indirect)[k] : glm::vec3(0.0f));
-      const glm::vec3 residual = o.radiance - rho / float(kPi) * irradiance;
+      const glm::vec3 residual = o.radiance - rho / float(kPi) * irradiance -
+                                 (reflected ? f0 * (*reflected)[k] : glm::vec3(0.0f));
       o.radiance = 4.0f * residual * g.r2 * std::max(g.n_dot_v, 0.0f) / e;
     }
   });

@@ -69,20 +69,34 @@ int main(int argc, char** argv) {
                 {"summary", json.value("summary", relume::Json())}};
           }
         }
-        // The residuals leave out what the fit explained as diffuse: the flash light off the
-        // object's own walls too, with the fit's ray count (from its record; 0 when there is
-        // no fit record or it has no such parameter) and its albedo as fitted.
-        const int interreflection_rays = bundle.provenance.value(
-            relume::Json::json_pointer("/stages/fit/parameters/interreflection_rays"), 0);
-        std::vector<glm::vec3> indirect;
+        // The residuals leave out what the fit explained besides the lobe's response to the
+        // flash, with the fit's ray counts (from its record; 0 when there is no fit record or
+        // it has no such parameter): the flash light off the object's own walls, diffuse, with
+        // the albedo as fitted; and those walls seen in reflection, times the fitted F0, as the
+        // fit estimated them (the separate stage's albedo).
+        const auto fit_parameter = [&](const char* name, auto fallback) {
+          return bundle.provenance.value(
+              relume::Json::json_pointer(std::string("/stages/fit/parameters/") + name), fallback);
+        };
+        const int interreflection_rays = fit_parameter("interreflection_rays", 0);
+        const int reflection_rays = fit_parameter("reflection_rays", 0);
+        std::vector<glm::vec3> indirect, reflected;
         if (interreflection_rays > 0) {
           indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
                                                   bundle.flash.intensity, fitted_albedo,
                                                   interreflection_rays);
         }
-        bundle.ibr_samples =
-            relume::MicrofacetSamples(bundle.atlas, samples, photos, bundle.flash.intensity,
-                                      fitted_albedo, indirect.empty() ? nullptr : &indirect);
+        if (reflection_rays > 0) {
+          const relume::Image estimate =
+              relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
+          reflected = relume::FlashReflection(bundle.atlas, samples, bundle.mesh, photos,
+                                              bundle.flash.intensity, estimate, reflection_rays,
+                                              fit_parameter("reflection_alpha", 0.1f));
+        }
+        bundle.ibr_samples = relume::MicrofacetSamples(
+            bundle.atlas, samples, photos, bundle.flash.intensity, fitted_albedo,
+            indirect.empty() ? nullptr : &indirect, reflected.empty() ? nullptr : &reflected,
+            &bundle.maps.specular_f0);
         spdlog::info("[3/3] writing the bundle");
         relume::WriteBundle(run.Output(), bundle);
         run.Commit({{"texels", bundle.atlas.Count()}, {"photos", bundle.cameras.cameras.size()}});

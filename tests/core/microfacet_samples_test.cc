@@ -71,5 +71,34 @@ TEST_F(MicrofacetSamplesTest, RefusesInterreflectionOfAnotherLength) {
   EXPECT_THROW(MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, &indirect_), Error);
 }
 
+// A glossy texel's photos also show the lit walls in its mirror direction, F0 times their
+// radiance: the fit explained that light, and it is no part of the lobe's response to the flash.
+TEST_F(MicrofacetSamplesTest, TheLitWallsSeenInReflectionAreTakenOut) {
+  const glm::vec3 f0(0.9f, 0.6f, 0.3f);
+  Image f0_map(1, 1, 3);
+  f0_map.SetRgb(0, 0, f0);
+  std::vector<glm::vec3> reflected;
+  for (Observation& o : samples_.obs) {
+    reflected.push_back(glm::vec3(0.05f, 0.04f, 0.02f) * float(o.photo + 1));
+    o.radiance += f0 * reflected.back();
+  }
+  const SampleStack m = MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, &indirect_,
+                                          &reflected, &f0_map);
+  for (const Observation& o : m.obs) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(o.radiance[c], 0.0f, 1e-5f) << "photo " << o.photo;
+  }
+  // Left in, it reads as specular.
+  const SampleStack left_in =
+      MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, &indirect_);
+  EXPECT_GT(left_in.obs[1].radiance.x, 0.01f);
+  EXPECT_THROW(MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, &indirect_, &reflected,
+                                 nullptr),
+               Error);
+  reflected.pop_back();
+  EXPECT_THROW(MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, &indirect_, &reflected,
+                                 &f0_map),
+               Error);
+}
+
 }  // namespace
 }  // namespace relume
