@@ -219,40 +219,37 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
     ++result.photos_used;
     std::atomic<size_t> shadowed_samples{0};
     std::mutex merge;
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
-                      [&](const tbb::blocked_range<size_t>& range) {
-                        std::vector<PendingSample> local;
-                        for (size_t t = range.begin(); t != range.end(); ++t) {
-                          const glm::vec3& x = atlas.positions[t];
-                          const glm::vec3& n = atlas.normals[t];
-                          const SampleGeometry g = ObservationGeometry(x, n, photos[p]);
-                          if (g.n_dot_v < options.min_cosine || g.n_dot_l < options.min_cosine)
-                            continue;
-                          glm::dvec2 pixel;
-                          if (!camera.Project(glm::dvec3(x), &pixel)) continue;
-                          const int px = int(pixel.x), py = int(pixel.y);
-                          if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold))
-                            continue;
-                          // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
-                          const int bx = int(std::floor(pixel.x - 0.5)),
-                                    by = int(std::floor(pixel.y - 0.5));
-                          if (!scene.Visible(x, n, photos[p].center)) continue;
-                          // In the flash's shadow the pixel records only light bounced off the rest
-                          // of the object: no measurement of the flash's reflection, which is all
-                          // METHOD §1 models.
-                          if (!scene.Visible(x, n, photos[p].flash)) {
-                            ++shadowed_samples;
-                            continue;
-                          }
-                          const uint32_t clipped = SaturatedChannels(photo, bx, by);
-                          const glm::vec3 radiance =
-                              float(exposure[p]) *
-                              glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
-                          local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped}});
-                        }
-                        std::lock_guard<std::mutex> lock(merge);
-                        pending.insert(pending.end(), local.begin(), local.end());
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, atlas.Count(), 4096),
+        [&](const tbb::blocked_range<size_t>& range) {
+          std::vector<PendingSample> local;
+          for (size_t t = range.begin(); t != range.end(); ++t) {
+            const glm::vec3& x = atlas.positions[t];
+            const glm::vec3& n = atlas.normals[t];
+            const SampleGeometry g = ObservationGeometry(x, n, photos[p]);
+            if (g.n_dot_v < options.min_cosine || g.n_dot_l < options.min_cosine) continue;
+            glm::dvec2 pixel;
+            if (!camera.Project(glm::dvec3(x), &pixel)) continue;
+            const int px = int(pixel.x), py = int(pixel.y);
+            if (!mask.Empty() && !InsideMask(mask, px, py, options.mask_threshold)) continue;
+            // Bicubic footprint: pixels floor(p - 0.5) - 1 .. + 2.
+            const int bx = int(std::floor(pixel.x - 0.5)), by = int(std::floor(pixel.y - 0.5));
+            if (!scene.Visible(x, n, photos[p].center)) continue;
+            // In the flash's shadow the pixel records only light bounced off the rest of the
+            // object: no measurement of the flash's reflection, which is all METHOD §1 models.
+            if (!scene.Visible(x, n, photos[p].flash)) {
+              ++shadowed_samples;
+              continue;
+            }
+            const uint32_t clipped = SaturatedChannels(photo, bx, by);
+            const glm::vec3 radiance =
+                float(exposure[p]) *
+                glm::max(photo.linear.CubicRgb(pixel.x, pixel.y), glm::vec3(0.0f));
+            local.push_back({uint32_t(t), {uint32_t(p), radiance, clipped}});
+          }
+          std::lock_guard<std::mutex> lock(merge);
+          pending.insert(pending.end(), local.begin(), local.end());
+        });
     result.shadowed_samples += shadowed_samples;
   }
   progress.Done();
