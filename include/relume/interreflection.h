@@ -12,6 +12,13 @@
 
 namespace relume {
 
+// The most rays FlashInterreflection (per texel) and FlashReflection (per sample) are asked
+// for, and the narrowest lobe: the fit's options and the bake, which reads them back from the
+// fit's record, hold them to the same ranges.
+inline constexpr int kMaxInterreflectionRays = 1024;
+inline constexpr int kMaxReflectionRays = 256;
+inline constexpr float kMinReflectionLobeAlpha = 0.01f;
+
 // For every observation of `samples` (in its order), the irradiance at the texel from the
 // flash of that observation's photo reflected once, diffusely, off the mesh (RGB: it takes the
 // colour of the surface it came off). `rays` cosine-distributed rays per texel find the

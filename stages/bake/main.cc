@@ -73,13 +73,25 @@ int main(int argc, char** argv) {
         // flash, with the fit's ray counts (from its record; 0 when there is no fit record or
         // it has no such parameter): the flash light off the object's own walls, diffuse, with
         // the albedo as fitted; and those walls seen in reflection, times the fitted F0, as the
-        // fit estimated them (the separate stage's albedo).
-        const auto fit_parameter = [&](const char* name, auto fallback) {
-          return bundle.provenance.value(
-              relume::Json::json_pointer(std::string("/stages/fit/parameters/") + name), fallback);
+        // fit estimated them (the separate stage's albedo). The record is the workspace's: a
+        // value outside the fit's own range (an edited or hostile record) is refused rather
+        // than cast rays without bound.
+        const auto fit_parameter = [&](const char* name, double fallback, double low, double high) {
+          const relume::Json::json_pointer pointer(std::string("/stages/fit/parameters/") + name);
+          if (!bundle.provenance.contains(pointer)) return fallback;
+          const relume::Json& value = bundle.provenance.at(pointer);
+          if (!value.is_number() || !(value.get<double>() >= low && value.get<double>() <= high)) {
+            relume::Fail("{}: the fit's parameter {} is {}; expected a number from {} to {}",
+                         (ws / "fit" / "record.json").string(), name, value.dump(), low, high);
+          }
+          return value.get<double>();
         };
-        const int interreflection_rays = fit_parameter("interreflection_rays", 0);
-        const int reflection_rays = fit_parameter("reflection_rays", 0);
+        const int interreflection_rays =
+            int(fit_parameter("interreflection_rays", 0, 0, relume::kMaxInterreflectionRays));
+        const int reflection_rays =
+            int(fit_parameter("reflection_rays", 0, 0, relume::kMaxReflectionRays));
+        const float reflection_alpha =
+            float(fit_parameter("reflection_alpha", 0.1, relume::kMinReflectionLobeAlpha, 1.0));
         std::vector<glm::vec3> indirect, reflected;
         if (interreflection_rays > 0) {
           indirect = relume::FlashInterreflection(bundle.atlas, samples, bundle.mesh, photos,
@@ -91,7 +103,7 @@ int main(int argc, char** argv) {
               relume::ReadImage(ws / "separate" / "diffuse_estimate.exr", true);
           reflected = relume::FlashReflection(bundle.atlas, samples, bundle.mesh, photos,
                                               bundle.flash.intensity, estimate, reflection_rays,
-                                              fit_parameter("reflection_alpha", 0.1f));
+                                              reflection_alpha);
         }
         bundle.ibr_samples = relume::MicrofacetSamples(
             bundle.atlas, samples, photos, bundle.flash.intensity, fitted_albedo,

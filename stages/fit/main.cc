@@ -109,16 +109,16 @@ int main(int argc, char** argv) {
         app.add_option("--interreflection-rays", interreflection_rays,
                        "Rays per texel that find the flash light reflected onto it off the rest "
                        "of the object, which the diffuse fit then accounts for (0: ignore it)")
-            ->check(CLI::Range(0, 1024))
+            ->check(CLI::Range(0, relume::kMaxInterreflectionRays))
             ->capture_default_str();
         app.add_option("--reflection-rays", reflection_rays,
                        "Rays per sample that find the flash-lit object in the texel's specular "
                        "reflection, which the fit's F0 then reflects as well (0: ignore it)")
-            ->check(CLI::Range(0, 256))
+            ->check(CLI::Range(0, relume::kMaxReflectionRays))
             ->capture_default_str();
         app.add_option("--reflection-alpha", reflection_alpha,
                        "GGX alpha of the lobe those rays are drawn from")
-            ->check(CLI::Range(0.01f, 1.0f))
+            ->check(CLI::Range(relume::kMinReflectionLobeAlpha, 1.0f))
             ->capture_default_str();
         app.add_option("--reflection-noise", options.reflection_noise,
                        "A sample's extra noise: this share of the light seen in its reflection, "

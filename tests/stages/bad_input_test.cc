@@ -238,6 +238,23 @@ TEST_F(BadInputTest, ImportedCamerasWithAbsurdSize) {
   ExpectIntactFrom("sfm");
 }
 
+// The bake casts as many rays as the fit's record says the fit did: a record edited to ask for
+// a hundred million, or for a word, is refused by name before any ray is cast.
+TEST_F(BadInputTest, FitRecordWithRayCountOutOfRange) {
+  CopyShootAndWorkspace();
+  const fs::path record = ws_ / "fit" / "record.json";
+  Json json = ReadJsonFile(record);
+  ASSERT_TRUE(json["parameters"].contains("reflection_rays")) << json.dump();
+  for (const Json& rays : {Json(100000000), Json("many")}) {
+    json["parameters"]["reflection_rays"] = rays;
+    WriteJsonFileAtomic(record, json);
+    const Result r = RelumeRun({"--only", "bake", "--force"});
+    ExpectFailure(r, record.string());
+    EXPECT_TRUE(Mentions(r, "reflection_rays is " + rays.dump())) << r.output;
+    ExpectIntactFrom("bundle");
+  }
+}
+
 // `relume run` without --import-cameras runs COLMAP from PATH.
 class ColmapTest : public BadInputTest {
  protected:
