@@ -21,9 +21,12 @@ struct FitOptions {
   float prior_f0 = 0.04f;
   float prior_alpha = 0.25f;
   // Prior widths: weak enough that well-sampled texels follow their data, strong enough that
-  // an under-constrained specular lobe stays near a plausible dielectric.
+  // an under-constrained specular lobe stays near a plausible dielectric. F0 is held near a
+  // dielectric's (0.02–0.06 for refractive indices 1.33–1.65; 0.2 before): where the photos
+  // missed the peak, the tail's level then says how narrow the lobe is, which a free F0 would
+  // absorb. Metals are the metal hypothesis's, whose hue comes from a refit with F0 free.
   float prior_diffuse_sigma = 0.2f;
-  float prior_f0_sigma = 0.2f;
+  float prior_f0_sigma = 0.02f;
   float prior_log_alpha_sigma = 1.5f;
   // Expected measurement noise: floor + relative * radiance (JPEG, sensor, registration).
   // The floor is near a dark sample's own noise (an 8-bit sRGB step is 3e-4 there): wider, a

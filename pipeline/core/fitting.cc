@@ -37,6 +37,8 @@ void FitOptions::Check() const {
   if (neighbourhood_normal_radius < 0 || neighbourhood_normal_radius > 32) {
     Fail("--neighbourhood-normal-radius must be in [0, 32]");
   }
+  if (!(prior_f0_sigma > 0)) Fail("--dielectric-f0-prior must be positive");
+  if (!(prior_log_alpha_sigma > 0)) Fail("--dielectric-alpha-prior must be positive");
   if (!(neighbourhood_f0_sigma > 0)) Fail("--neighbourhood-f0-prior must be positive");
   if (!(neighbourhood_log_alpha_sigma > 0)) Fail("--neighbourhood-alpha-prior must be positive");
   if (region_radius < 0 || region_radius > 64) Fail("--region-radius must be in [0, 64]");
@@ -60,6 +62,8 @@ namespace {
 // The metal hypothesis is given up when its best alpha-grid start costs this many times the
 // dielectric's best start.
 constexpr double kHopelessStartRatio = 4.0;
+// The F0 prior's width under which a metal's hue is taken from a refit with F0 this free.
+constexpr float kHueF0Sigma = 0.2f;
 // LogAlphaSpread where the samples do not fix alpha at all.
 constexpr double kUnconstrainedSpread = 10.0;
 // The confidence measures the peak's coverage against alpha * exp(-this * LogAlphaSpread).
@@ -456,13 +460,18 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   // whichever explains the samples with less cost, its own prior included (MAP).
   if (options.metal_hypothesis &&
       std::max({dielectric[0], dielectric[1], dielectric[2]}) < options.metal_max_diffuse) {
-    // The metal's hue: what the dielectric fit split between its lobe and a diffuse term that
-    // may be the metal's own wide lobe.
+    // The metal's hue: what a dielectric fit split between its lobe and a diffuse term that
+    // may be the metal's own wide lobe, with F0 free to take the metal's colour: a prior that
+    // holds a dielectric's F0 near its 4 % would grey it.
+    Eigen::Matrix<double, 9, 1> hue = dielectric;
+    if (prior.f0_sigma < kHueF0Sigma &&
+        std::max({prior.f0.x, prior.f0.y, prior.f0.z}) < options.metal_f0 / 2) {
+      TexelPrior free_f0 = prior;
+      free_f0.f0_sigma = kHueF0Sigma;
+      hue = solve(free_f0, nullptr).params;
+    }
     const TexelPrior metal =
-        MetalPrior(prior,
-                   glm::vec3(dielectric[0] + dielectric[3], dielectric[1] + dielectric[4],
-                             dielectric[2] + dielectric[5]),
-                   options);
+        MetalPrior(prior, glm::vec3(hue[0] + hue[3], hue[1] + hue[4], hue[2] + hue[5]), options);
     // A metal whose best start explains the samples several times worse than the dielectric's
     // start (a texel with a real diffuse term) is not worth its LM: half the fit's time.
     TexelSolution as_metal = solve(metal, nullptr, kHopelessStartRatio * grid_cost);

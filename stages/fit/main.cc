@@ -70,6 +70,12 @@ int main(int argc, char** argv) {
                        "Second pass: texels each side whose median F0 and alpha become the prior "
                        "(0: none)")
             ->capture_default_str();
+        app.add_option("--dielectric-f0-prior", options.prior_f0_sigma,
+                       "First pass: width of the prior towards a dielectric's F0 (0.04)")
+            ->capture_default_str();
+        app.add_option("--dielectric-alpha-prior", options.prior_log_alpha_sigma,
+                       "First pass: width of the prior towards log alpha 0.25")
+            ->capture_default_str();
         app.add_option("--neighbourhood-f0-prior", options.neighbourhood_f0_sigma,
                        "Second pass: width of the prior towards the neighbours' median F0")
             ->capture_default_str();
@@ -162,6 +168,8 @@ int main(int argc, char** argv) {
             {"normal_prior_sigma", options.normal_prior_sigma},
             {"neighbourhood_normal_sigma", options.neighbourhood_normal_sigma},
             {"neighbourhood_normal_radius", options.neighbourhood_normal_radius},
+            {"prior_f0_sigma", options.prior_f0_sigma},
+            {"prior_log_alpha_sigma", options.prior_log_alpha_sigma},
             {"neighbourhood_radius", options.neighbourhood_radius},
             {"neighbourhood_f0_sigma", options.neighbourhood_f0_sigma},
             {"neighbourhood_log_alpha_sigma", options.neighbourhood_log_alpha_sigma},

@@ -95,7 +95,10 @@ TEST(FitTexel, ReflectionNoiseScalesWithTheFirstPassF0) {
     reflected.push_back(glm::vec3(float(mean) * (1.0f + 0.3f * std::sin(float(i)))));
     s.obs[i].radiance += truth.specular_f0 * reflected.back();
   }
-  const FitOptions options;
+  // F0 as loosely held as before the dielectric prior narrowed, so the albedo is all that can
+  // give way.
+  FitOptions options;
+  options.prior_f0_sigma = 0.2f;
   TexelPrior prior = DielectricPrior(truth.diffuse_albedo * 1.3f, options);
   auto fit = [&](float reflection_f0) {
     prior.reflection_f0 = reflection_f0;
@@ -205,8 +208,10 @@ TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
   }
   EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.05f * truth.alpha);
   EXPECT_LT(glm::length(fit.material.diffuse_albedo), 0.01f);
-  // With the grazing views weighted down as they were (n.v)^3, the floor alone decides.
+  // With the grazing views weighted down as they were (n.v)^3 and a dielectric's F0 as loosely
+  // held as it was, the floor alone decides.
   FitOptions wide_floor;
+  wide_floor.prior_f0_sigma = 0.2f;
   wide_floor.view_weight_exponent = 3.0f;
   wide_floor.grazing_diffuse_noise = 0.0f;
   wide_floor.noise_floor = 0.005f;
@@ -228,7 +233,8 @@ TEST(FitTexel, MetalSeenOnlyFarFromItsPeakIsReadFromItsGrazingViews) {
     EXPECT_NEAR(fit.material.specular_f0[c], truth.specular_f0[c], 0.15f * truth.specular_f0[c]);
   }
   EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.15f * truth.alpha);
-  FitOptions steep;  // the weighting before
+  FitOptions steep;  // the weighting before, and the dielectric F0 prior as wide as it was
+  steep.prior_f0_sigma = 0.2f;
   steep.view_weight_exponent = 3.0f;
   steep.grazing_diffuse_noise = 0.0f;
   const TexelFit steep_fit = Fit(s, glm::vec3(0.01f), steep);
@@ -380,23 +386,50 @@ TEST(FitTexel, ConfidenceSaysWhenThePeakWasNotSeen) {
 }
 
 // A glossy yellow paint (torus_metal's) whose photos all stood 16 degrees and more off its
-// specular peak: over two alphas out, so its samples fix neither alpha nor F0, and the fit
-// keeps about the prior's wide lobe. Measured against that fitted alpha, the nearest halfway
-// vector would lie inside the lobe and the texel would call itself seen (0.9); measured
-// against the narrowest alpha the samples allow, it says the peak was missed.
+// specular peak: over two alphas out, so with F0 held loosely its samples fix neither alpha
+// nor F0, and the fit keeps about the prior's wide lobe. Measured against that fitted alpha, the
+// nearest halfway vector would lie inside the lobe and the texel would call itself seen (0.9);
+// measured against the narrowest alpha the samples allow, it says the peak was missed.
 TEST(FitTexel, ConfidenceDoesNotCountAWideFittedLobesTailAsItsPeak) {
   const Material truth{
       .diffuse_albedo = {0.6f, 0.53f, 0.15f}, .specular_f0 = glm::vec3(0.04f), .alpha = 0.073f};
   Synthetic s = MakeTexel(truth, 64);
   std::erase_if(s.obs, [&](const Observation& o) { return HalfwayAngle(s, o) < 16.0f; });
   ASSERT_GE(s.obs.size(), 24u);
-  const TexelFit fit = Fit(s, truth.diffuse_albedo);
+  FitOptions loose_f0;
+  loose_f0.prior_f0_sigma = 0.2f;
+  const TexelFit fit = Fit(s, truth.diffuse_albedo, loose_f0);
   EXPECT_GT(fit.material.alpha, 2.0f * truth.alpha);
   EXPECT_LT(fit.confidence, 0.5f);
   // Seen at its peak, the same paint is fitted and trusted.
   const TexelFit seen = Fit(MakeTexel(truth, 64), truth.diffuse_albedo);
   EXPECT_NEAR(seen.material.alpha, truth.alpha, 0.1f * truth.alpha);
   EXPECT_GT(seen.confidence, 0.9f);
+}
+
+// Photos 2.5 alphas and more off a dielectric's peak leave the level of its tail, F0 D:
+// with F0 free a wide dim lobe fits it and the prior's wide one stays; held near a
+// dielectric's 4 % (the prior's 0.02), the tail's level says how narrow the lobe is.
+// Suzanne's texels whose peak no photo saw are mostly narrower than the prior's 0.25.
+TEST(FitTexel, HeldNearFourPercentADielectricsTailBoundsItsAlpha) {
+  for (const float alpha : {0.073f, 0.15f}) {
+    const Material truth{
+        .diffuse_albedo = {0.5f, 0.4f, 0.3f}, .specular_f0 = glm::vec3(0.04f), .alpha = alpha};
+    Synthetic s = MakeTexel(truth, 64);
+    AddNoise(&s, 0.01f);
+    std::erase_if(s.obs, [&](const Observation& o) {
+      return HalfwayAngle(s, o) < 2.5f * glm::degrees(alpha);
+    });
+    ASSERT_GE(s.obs.size(), 20u);
+    FitOptions loose_f0;
+    loose_f0.prior_f0_sigma = 0.2f;
+    const TexelFit held = Fit(s, truth.diffuse_albedo);
+    const TexelFit loose = Fit(s, truth.diffuse_albedo, loose_f0);
+    // (held 0.073 and 0.194, loose 0.172 and 0.234 when written)
+    EXPECT_LT(std::abs(held.material.alpha - alpha), 0.7f * std::abs(loose.material.alpha - alpha))
+        << "alpha " << alpha;
+    EXPECT_NEAR(held.material.specular_f0.x, 0.04f, 0.01f);
+  }
 }
 
 TEST(FitOptions, Check) {
@@ -418,6 +451,12 @@ TEST(FitOptions, Check) {
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.noise_floor = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.prior_f0_sigma = 0.0f;
+  EXPECT_THROW(o.Check(), Error);
+  o = FitOptions();
+  o.prior_log_alpha_sigma = -1.0f;
   EXPECT_THROW(o.Check(), Error);
   o = FitOptions();
   o.noise_relative = -0.1f;
