@@ -110,7 +110,8 @@ struct TexelPrior {
   glm::vec3 diffuse{0.0f};
   glm::vec3 f0{0.04f};
   float log_alpha = -1.386f;  // log 0.25
-  float diffuse_sigma = 0.2f, f0_sigma = 0.2f, log_alpha_sigma = 1.5f;
+  // FitOptions' dielectric prior widths.
+  float diffuse_sigma = 0.2f, f0_sigma = 0.02f, log_alpha_sigma = 1.5f;
   // The normal to refine about; zero: the mesh's. Its prior's width (tangent offset).
   glm::vec3 normal{0.0f};
   float normal_sigma = 0.15f;

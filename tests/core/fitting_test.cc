@@ -19,6 +19,10 @@ using testing_fit::kFlash;
 using testing_fit::MakeTexel;
 using testing_fit::Synthetic;
 
+// The width of the dielectric prior's F0 before it narrowed to 0.02: the "before" controls
+// that show what a free F0 let the priors decide.
+constexpr float kLooseF0Sigma = 0.2f;
+
 // Deterministic relative noise of +-amplitude on every reading (a render's, a JPEG's).
 void AddNoise(Synthetic* s, float amplitude) {
   for (size_t i = 0; i < s->obs.size(); ++i) {
@@ -98,7 +102,7 @@ TEST(FitTexel, ReflectionNoiseScalesWithTheFirstPassF0) {
   // F0 as loosely held as before the dielectric prior narrowed, so the albedo is all that can
   // give way.
   FitOptions options;
-  options.prior_f0_sigma = 0.2f;
+  options.prior_f0_sigma = kLooseF0Sigma;
   TexelPrior prior = DielectricPrior(truth.diffuse_albedo * 1.3f, options);
   auto fit = [&](float reflection_f0) {
     prior.reflection_f0 = reflection_f0;
@@ -211,7 +215,7 @@ TEST(FitTexel, PolishedMetalIsReadFromTheShapeOfItsDimTail) {
   // With the grazing views weighted down as they were (n.v)^3 and a dielectric's F0 as loosely
   // held as it was, the floor alone decides.
   FitOptions wide_floor;
-  wide_floor.prior_f0_sigma = 0.2f;
+  wide_floor.prior_f0_sigma = kLooseF0Sigma;
   wide_floor.view_weight_exponent = 3.0f;
   wide_floor.grazing_diffuse_noise = 0.0f;
   wide_floor.noise_floor = 0.005f;
@@ -234,7 +238,7 @@ TEST(FitTexel, MetalSeenOnlyFarFromItsPeakIsReadFromItsGrazingViews) {
   }
   EXPECT_NEAR(fit.material.alpha, truth.alpha, 0.15f * truth.alpha);
   FitOptions steep;  // the weighting before, and the dielectric F0 prior as wide as it was
-  steep.prior_f0_sigma = 0.2f;
+  steep.prior_f0_sigma = kLooseF0Sigma;
   steep.view_weight_exponent = 3.0f;
   steep.grazing_diffuse_noise = 0.0f;
   const TexelFit steep_fit = Fit(s, glm::vec3(0.01f), steep);
@@ -397,7 +401,7 @@ TEST(FitTexel, ConfidenceDoesNotCountAWideFittedLobesTailAsItsPeak) {
   std::erase_if(s.obs, [&](const Observation& o) { return HalfwayAngle(s, o) < 16.0f; });
   ASSERT_GE(s.obs.size(), 24u);
   FitOptions loose_f0;
-  loose_f0.prior_f0_sigma = 0.2f;
+  loose_f0.prior_f0_sigma = kLooseF0Sigma;
   const TexelFit fit = Fit(s, truth.diffuse_albedo, loose_f0);
   EXPECT_GT(fit.material.alpha, 2.0f * truth.alpha);
   EXPECT_LT(fit.confidence, 0.5f);
@@ -422,7 +426,7 @@ TEST(FitTexel, HeldNearFourPercentADielectricsTailBoundsItsAlpha) {
     });
     ASSERT_GE(s.obs.size(), 20u);
     FitOptions loose_f0;
-    loose_f0.prior_f0_sigma = 0.2f;
+    loose_f0.prior_f0_sigma = kLooseF0Sigma;
     const TexelFit held = Fit(s, truth.diffuse_albedo);
     const TexelFit loose = Fit(s, truth.diffuse_albedo, loose_f0);
     // (held 0.073 and 0.194, loose 0.172 and 0.234 when written)
