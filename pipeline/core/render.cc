@@ -16,6 +16,7 @@
 #include "relume/pixel_filter.h"
 #include "relume/sampling.h"
 #include "relume/separation.h"
+#include "relume/shading_normal.h"
 #include "relume/visibility_mask.h"
 
 namespace relume {
@@ -419,11 +420,8 @@ struct Renderer::Impl {
     s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
     *fp = Footprint(bundle.atlas, s.texel);
     if (o.method == RenderMethod::kFitted && refined_normals) s.n = FittedNormal(*fp, s.n);
-    if (glm::dot(s.n, s.v) < 0) {
-      // The shading normal faces away from the viewer at grazing silhouettes: bend it just
-      // enough to face the ray.
-      s.n = glm::normalize(s.n - (glm::dot(s.n, s.v) - 1e-3f) * s.v);
-    }
+    // Along silhouettes the smooth normal reflects the view below the flat triangle: lift it.
+    s.n = ValidReflectionNormal(mesh.FaceNormal(hit.face), s.v, s.n);
     s.material = bundle.maps.Sample(bundle.atlas, s.texel);
     return s;
   }
