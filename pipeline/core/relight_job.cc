@@ -23,6 +23,11 @@ void RenderFlags::Declare(CLI::App& app) {
   app.add_option("--pixel-filter-radius", options.pixel_filter_radius,
                  "Radius (px) of the Blackman-Harris pixel filter the camera rays are drawn from")
       ->capture_default_str();
+  app.add_option("--edge-samples", options.edge_samples,
+                 "Camera rays per pixel where the object's silhouette crosses it, with the "
+                 "pixel's light samples and paths spread over them (at most --pixel-samples: "
+                 "no more than elsewhere)")
+      ->capture_default_str();
   app.add_option("--env-samples", options.environment_samples,
                  "Light samples per pixel for environment and area lights")
       ->capture_default_str();
@@ -61,6 +66,7 @@ Json RenderFlags::ToJson() const {
   const RenderOptions o = Resolve();
   return {{"method", method},
           {"pixel_samples", o.pixel_samples},
+          {"edge_samples", o.edge_samples},
           {"pixel_filter_radius", o.pixel_filter_radius},
           {"env_samples", o.environment_samples},
           {"irradiance_samples", o.irradiance_samples},

@@ -517,35 +517,65 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   const IrradianceCache* fitted_cache =
       cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr;
   std::atomic<uint64_t> rays{0};
+  const int rays_per_pixel = grid * grid;
   const Impl::Frame frame{view,
                           light,
                           o,
                           fitted,
                           cache,
                           fitted_cache,
-                          std::max(1, o.environment_samples / (grid * grid))};
+                          std::max(1, o.environment_samples / rays_per_pixel)};
+  // Pixels the silhouette crosses take edge_samples rays, each with as much fewer light
+  // samples and paths as keeps the pixel's budget: against a bright background the pixel hangs
+  // on how much of it the object covers, which 16 rays leave visibly noisy (on torus_metal's
+  // view 1 under interior.exr, the 1 % of the mask partly covered held half the difference
+  // between two seeds' renders).
+  const int edge_grid = std::max(grid, int(std::lround(std::sqrt(double(o.edge_samples)))));
+  const int edge_rays = edge_grid * edge_grid;
+  RenderOptions edge = o, edge_fitted = fitted;
+  edge.indirect_samples = edge_fitted.indirect_samples =
+      std::max(1, int(std::lround(double(o.indirect_samples) * rays_per_pixel / edge_rays)));
+  const Impl::Frame edge_frame{view,
+                               light,
+                               edge,
+                               edge_fitted,
+                               cache,
+                               fitted_cache,
+                               std::max(1, o.environment_samples / edge_rays)};
+  std::atomic<uint64_t> edge_pixels{0};
+  // One pixel from g x g stratified sub-pixel positions drawn from the pixel filter (each ray
+  // weighs alike): the mean radiance, and in *coverage the share of rays that met the object.
+  auto sample_pixel = [&](int x, int y, int g, const Impl::Frame& f, Random* rng,
+                          LightSamplers* seq, float* coverage) {
+    glm::vec3 color(0.0f);
+    float hits = 0;
+    for (int sy = 0; sy < g; ++sy) {
+      for (int sx = 0; sx < g; ++sx) {
+        const float dx = filter.Offset((sx + rng->Uniform()) / g);
+        const float dy = filter.Offset((sy + rng->Uniform()) / g);
+        const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
+        float a;
+        color += impl_->Trace(origin, dir, f, seq, rng, &a);
+        hits += a;
+      }
+    }
+    *coverage = hits / float(g * g);
+    return color / float(g * g);
+  };
   tbb::parallel_for(tbb::blocked_range<int>(0, height), [&](const tbb::blocked_range<int>& rows) {
     const uint64_t rays_before = ThreadRayCount();
     for (int y = rows.begin(); y != rows.end(); ++y) {
       for (int x = 0; x < width; ++x) {
         Random rng(o.seed, uint64_t(y) * width + x);
         LightSamplers seq(&rng);
-        glm::vec3 color(0.0f);
-        float alpha = 0;
-        // Stratified sub-pixel positions, drawn from the pixel filter (each ray weighs alike).
-        for (int sy = 0; sy < grid; ++sy) {
-          for (int sx = 0; sx < grid; ++sx) {
-            const float dx = filter.Offset((sx + rng.Uniform()) / grid);
-            const float dy = filter.Offset((sy + rng.Uniform()) / grid);
-            const glm::vec3 dir(view.PixelRay({x + 0.5 + dx, y + 0.5 + dy}));
-            float a;
-            color += impl_->Trace(origin, dir, frame, &seq, &rng, &a);
-            alpha += a;
-          }
+        float coverage;
+        glm::vec3 color = sample_pixel(x, y, grid, frame, &rng, &seq, &coverage);
+        if (edge_rays > rays_per_pixel && coverage > 0 && coverage < 1) {
+          color = sample_pixel(x, y, edge_grid, edge_frame, &rng, &seq, &coverage);
+          ++edge_pixels;
         }
-        const float pixel_rays = float(grid * grid);
-        image.SetRgb(x, y, color / pixel_rays);
-        image.At(x, y, 3) = alpha / pixel_rays;
+        image.SetRgb(x, y, color);
+        image.At(x, y, 3) = coverage;
       }
     }
     rays += ThreadRayCount() - rays_before;
@@ -553,7 +583,8 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   if (stats != nullptr) {
     const auto end = std::chrono::steady_clock::now();
     stats->seconds = std::chrono::duration<double>(end - start).count();
-    stats->camera_rays = uint64_t(width) * uint64_t(height) * uint64_t(grid * grid);
+    stats->camera_rays = uint64_t(width) * uint64_t(height) * uint64_t(rays_per_pixel) +
+                         edge_pixels * uint64_t(edge_rays);
     stats->rays = rays;
   }
   return image;

@@ -19,6 +19,7 @@ const char* RenderMethodName(RenderMethod method) {
 
 void RenderOptions::Check() const {
   if (pixel_samples < 1 || pixel_samples > 256) Fail("--pixel-samples must be in [1, 256]");
+  if (edge_samples < 0 || edge_samples > 4096) Fail("--edge-samples must be in [0, 4096]");
   if (!(pixel_filter_radius > 0.0f && pixel_filter_radius <= PixelFilter::kMaxRadius)) {
     Fail("--pixel-filter-radius must be in (0, {}] px", PixelFilter::kMaxRadius);
   }

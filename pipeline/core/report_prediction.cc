@@ -169,6 +169,9 @@ report::Section PredictionSection(const ReportContext& ctx, Json* json) {
       RenderOptions options;
       options.method = ParseRenderMethod(methods[m]);
       options.pixel_samples = ctx.options.pixel_samples;
+      // Against a photo's dark background a silhouette pixel's coverage weighs little; the
+      // report keeps to its own ray count there too.
+      options.edge_samples = 0;
       rendered[m] = renderer.Render(view, flash, options);
     }
     // Where the object is: the shoot's mask, else the rendered silhouette; and unsaturated.

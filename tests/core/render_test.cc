@@ -374,9 +374,10 @@ TEST(Render, IbrLightsTheFittedLobeWithThePhotosReflectanceUnderAnEnvironment) {
 
 // A straight edge's coverage: a pixel's alpha is the share of its filter's window on the object
 // side, the window's CDF at the edge's offset from the pixel centre (0 and 1 beyond the radius).
-TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
+// A 2 m diffuse square ending at x = 0.3 / 400 m: seen by DownCamera (fx 400, 1 m away), its
+// edge is the image column 32.3, and a sample position covers it below that.
+Bundle EdgeBundle() {
   Bundle bundle;
-  // A 2 m square ending at x = 0.3 / 400 m: the edge at image column 32.3 (fx 400, 1 m away).
   testing::AppendQuad(&bundle.mesh,
                       testing::SquareCorners(glm::vec3(0.3f / 400.0f - 1.0f, 0.0f, 0.0f), 1.0f),
                       {0.0f, 0.0f}, {0.8f, 0.8f});
@@ -387,23 +388,63 @@ TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
   bundle.atlas = RasterizeAtlas(bundle.mesh, 64);
   bundle.maps = plane.maps;
   bundle.ibr_samples.offsets.assign(bundle.atlas.Count() + 1, 0);
-  const Renderer renderer(bundle);
+  return bundle;
+}
+
+Light OverheadPoint() {
   Light point;
   point.type = LightType::kPoint;
   point.position = {0.0, 0.0, 2.0};
   point.intensity = 1.0;
+  return point;
+}
+
+constexpr double kEdgeColumn = 32.3;
+
+TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
+  const Bundle bundle = EdgeBundle();
+  const Renderer renderer(bundle);
   RenderOptions o = Options(RenderMethod::kFitted);
   o.pixel_samples = 256;
   o.bounces = 0;
-  const Image image = renderer.Render(DownCamera(), point, o);
+  const Image image = renderer.Render(DownCamera(), OverheadPoint(), o);
   const PixelFilter filter(o.pixel_filter_radius);
   for (int x = 29; x <= 35; ++x) {
     double alpha = 0.0;
     for (int y = 8; y < 56; ++y) alpha += image.At(x, y, 3) / 48.0;
-    // The object covers sample positions below 32.3: offsets below 32.3 - (x + 0.5).
-    const double d = 32.3 - (x + 0.5);
-    EXPECT_NEAR(alpha, filter.Cdf(d), 0.01) << "column " << x;
+    EXPECT_NEAR(alpha, filter.Cdf(kEdgeColumn - (x + 0.5)), 0.01) << "column " << x;
   }
+}
+
+TEST(Render, PixelsTheSilhouetteCrossesTakeMoreRays) {
+  // Against a bright background a pixel's value hangs on how much of it the object covers:
+  // 16 rays leave that noisy from pixel to pixel, the edge's 256 rays much less so.
+  const Bundle bundle = EdgeBundle();
+  const Renderer renderer(bundle);
+  RenderOptions o = Options(RenderMethod::kFitted);
+  o.pixel_samples = 16;
+  o.bounces = 0;
+  const PixelFilter filter(o.pixel_filter_radius);
+  auto alpha_rms = [&](int edge_samples, RenderStats* stats) {
+    o.edge_samples = edge_samples;
+    const Image image = renderer.Render(DownCamera(), OverheadPoint(), o, stats);
+    double squared = 0;
+    int n = 0;
+    for (int x = 31; x <= 33; ++x) {
+      const double expected = filter.Cdf(kEdgeColumn - (x + 0.5));
+      for (int y = 0; y < 64; ++y, ++n) squared += std::pow(image.At(x, y, 3) - expected, 2);
+    }
+    return std::sqrt(squared / n);
+  };
+  RenderStats plain, refined;
+  const double without = alpha_rms(0, &plain), with = alpha_rms(256, &refined);
+  EXPECT_LT(with, 0.5 * without) << "16 rays " << without << ", 256 at the edge " << with;
+  EXPECT_LT(with, 0.01);
+  // Only pixels the edge crosses took the extra rays: all of column 32, few of its neighbours
+  // (whose filter reaches little across the edge).
+  EXPECT_EQ(plain.camera_rays, 64u * 64u * 16u);
+  EXPECT_GE(refined.camera_rays, plain.camera_rays + 64u * 256u);
+  EXPECT_LE(refined.camera_rays, plain.camera_rays + 3u * 64u * 256u);
 }
 
 TEST(Render, RejectsBadOptions) {
@@ -423,6 +464,9 @@ TEST(Render, RejectsBadOptions) {
   EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
   o = Options(RenderMethod::kFitted);
   o.pixel_filter_radius = 0.0f;
+  EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
+  o = Options(RenderMethod::kFitted);
+  o.edge_samples = -1;
   EXPECT_THROW(renderer.Render(DownCamera(), point, o), Error);
   EXPECT_THROW(ParseRenderMethod("raytrace"), Error);
   EXPECT_EQ(ParseRenderMethod("ibr"), RenderMethod::kIbr);
