@@ -23,7 +23,7 @@ const char* RenderMethodName(RenderMethod method);
 struct RenderOptions {
   RenderMethod method = RenderMethod::kIbr;
   int pixel_samples = 16;         // stratified camera rays per pixel, drawn from the filter
-  int edge_samples = 256;         // ... where the silhouette crosses the pixel (Render)
+  int edge_samples = 256;         // ... where the silhouette crosses a pixel (0: as elsewhere)
   int environment_samples = 256;  // per pixel: specular light samples (environment, area)
   int irradiance_samples = 512;   // per texel: visibility rays of the cached diffuse term
   bool shadows = true;
