@@ -417,8 +417,8 @@ TEST(Render, AnEdgesAlphaRampFollowsThePixelFilter) {
 }
 
 TEST(Render, PixelsTheSilhouetteCrossesTakeMoreRays) {
-  // Against a bright background a pixel's value hangs on how much of it the object covers:
-  // 16 rays leave that noisy from pixel to pixel, the edge's 256 rays much less so.
+  // How much of a pixel the object covers, which against a bright background is most of the
+  // pixel's value: 16 rays leave it noisy from pixel to pixel, the edge's 256 much less so.
   const Bundle bundle = EdgeBundle();
   const Renderer renderer(bundle);
   RenderOptions o = Options(RenderMethod::kFitted);
