@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
         app.add_option("--light-types", light_types,
                        "Render only lights of these types (flash, point, area, environment); "
                        "\"none\": only the maps are compared")
-            ->delimiter(',');
+            ->delimiter(',')
+            ->check(CLI::IsMember({"flash", "point", "area", "environment", "none"}));
         app.add_option(
                "--align", align,
                "mesh: first fit the bundle's frame to truth/mesh.obj (a similarity, by "

@@ -311,5 +311,20 @@ TEST_F(PipelineTest, EvaluateWritesFiniteMetrics) {
   EXPECT_NE(metrics["truth_lookup"].get<std::string>().find("assumed"), std::string::npos);
 }
 
+// A misspelt light type is refused by name before anything renders, rather than rendering
+// nothing and writing metrics without a frame.
+TEST_F(PipelineTest, EvaluateRefusesAnUnknownLightType) {
+  const fs::path ws = BaseWorkspace();
+  const fs::path out = dir_ / "eval_typo";
+  const Result r = Exec("relume",
+                        {"evaluate", "--bundle", (ws / "bundle").string(), "--truth",
+                         TrimmedTruth(dir_).string(), "--out", out.string(), "--light-types",
+                         "flash,enviroment"},
+                        dir_);
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("enviroment"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "metrics.json"));
+}
+
 }  // namespace
 }  // namespace relume
