@@ -25,11 +25,13 @@ double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
 void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map);
 
 // Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
-// to second order: rho + (rho - G * rho), since G * rho = rho + sigma^2 / 2 Laplacian(rho) +
-// O(sigma^4). The Gaussian reaches only texels on the same stretch of surface (the atlas packs
-// other charts alongside), renormalised where a chart's edge cuts it off. Each value is kept
-// within the range of its 3 x 3 neighbours (so no overshoot, and no texel-to-texel noise
-// made worse), and in [0, 1]. sigma 0 leaves the map as it is.
-void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo);
+// by Van Cittert's iteration, rho_{k+1} = rho_k + (rho_0 - G * rho_k): its first step,
+// rho_0 + (rho_0 - G * rho_0), cancels the blur to second order (G * rho = rho + sigma^2 / 2
+// Laplacian(rho) + O(sigma^4)), each further one to a higher order. The Gaussian reaches only
+// texels on the same stretch of surface (the atlas packs other charts alongside),
+// renormalised where a chart's edge cuts it off. After every step each value is put back
+// within the range of its 3 x 3 neighbours in the map as given, and in [0, 1]: no overshoot,
+// and no texel-to-texel noise made worse. sigma 0 or no iterations leave the map as it is.
+void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* albedo);
 
 }  // namespace relume

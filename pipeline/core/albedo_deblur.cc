@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include <tbb/parallel_for.h>
@@ -111,11 +112,14 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
   }
 }
 
-void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
+void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* albedo) {
   if (!(sigma >= 0.0f && sigma <= 8.0f)) {
     Fail("albedo deblur: width {} texels not in [0, 8]", sigma);
   }
-  if (sigma == 0.0f || atlas.Count() == 0) return;
+  if (iterations < 0 || iterations > 16) {
+    Fail("albedo deblur: {} iterations not in [0, 16]", iterations);
+  }
+  if (sigma == 0.0f || iterations == 0 || atlas.Count() == 0) return;
   const int res = atlas.resolution;
   if (albedo->width != res || albedo->height != res || albedo->channels < 3) {
     Fail("albedo deblur: a {}x{} map for a {} atlas", albedo->width, albedo->height, res);
@@ -132,11 +136,11 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
       atlas_distance[i] = std::hypot(float(dx), float(dy));
     }
   }
-  const Image blurred_from = *albedo;
-  tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+  // The Gaussian of `map` at texel t, over the texels on t's stretch of surface.
+  auto blurred = [&](const Image& map, size_t t) {
     const uint32_t texel = atlas.texel_of_index[t];
     const int cx = int(texel % res), cy = int(texel / res);
-    glm::vec3 sum(0.0f), low(1e30f), high(-1e30f);
+    glm::vec3 sum(0.0f);
     float weight_sum = 0.0f;
     for (int dy = -radius; dy <= radius; ++dy) {
       for (int dx = -radius; dx <= radius; ++dx) {
@@ -145,23 +149,50 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, Image* albedo) {
         if (k < 0 || !SameStretchOfSurface(atlas, t, size_t(k), atlas_distance[i], spacing)) {
           continue;
         }
-        const glm::vec3 rho = blurred_from.Rgb(cx + dx, cy + dy);
-        const float w = weight[i];
-        sum += w * rho;
-        weight_sum += w;
-        if (std::abs(dx) <= 1 && std::abs(dy) <= 1) {
-          low = glm::min(low, rho);
-          high = glm::max(high, rho);
-        }
+        sum += weight[i] * map.Rgb(cx + dx, cy + dy);
+        weight_sum += weight[i];
       }
     }
-    // Within the range of the texel's 3 x 3 neighbours: a blurred edge steepens, while a
-    // texel the fit got wrong, brighter or darker than all around it, is not made more so
-    // (unclamped, the step triples the variance of the fit's texel-to-texel noise).
-    const glm::vec3 rho = blurred_from.Rgb(cx, cy);
-    const glm::vec3 sharp = glm::clamp(2.0f * rho - sum / weight_sum, low, high);
-    albedo->SetRgb(cx, cy, glm::clamp(sharp, 0.0f, 1.0f));
+    return sum / weight_sum;  // t itself always counts
+  };
+  // Each texel's bounds: the range of its 3 x 3 neighbours on its stretch of surface, in the map
+  // as the photos saw it. A blurred edge steepens within them, while a texel the fit got wrong,
+  // brighter or darker than all around it, is not made more so (unbounded, one step triples
+  // the variance of the fit's texel-to-texel noise).
+  const Image observed = *albedo;
+  std::vector<glm::vec3> low(atlas.Count()), high(atlas.Count());
+  tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int cx = int(texel % res), cy = int(texel / res);
+    glm::vec3 lo(1e30f), hi(-1e30f);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int k = atlas.Lookup(cx + dx, cy + dy);
+        if (k < 0 ||
+            !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)), spacing)) {
+          continue;
+        }
+        lo = glm::min(lo, observed.Rgb(cx + dx, cy + dy));
+        hi = glm::max(hi, observed.Rgb(cx + dx, cy + dy));
+      }
+    }
+    low[t] = glm::clamp(lo, 0.0f, 1.0f);
+    high[t] = glm::clamp(hi, 0.0f, 1.0f);
   });
+  // Van Cittert's iteration, each step projected onto the bounds: rho_{k+1} = rho_k + (rho_0 -
+  // G * rho_k). Its first step is rho_0 + (rho_0 - G * rho_0), which cancels the blur to second
+  // order; the later ones to higher orders, where the bounds keep the noise from growing.
+  Image current = observed;
+  for (int k = 0; k < iterations; ++k) {
+    const Image previous = current;
+    tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+      const uint32_t texel = atlas.texel_of_index[t];
+      const int cx = int(texel % res), cy = int(texel / res);
+      const glm::vec3 step = previous.Rgb(cx, cy) + observed.Rgb(cx, cy) - blurred(previous, t);
+      current.SetRgb(cx, cy, glm::clamp(step, low[t], high[t]));
+    });
+  }
+  *albedo = std::move(current);  // texels off the atlas as they were
 }
 
 }  // namespace relume

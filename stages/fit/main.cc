@@ -33,10 +33,13 @@ int main(int argc, char** argv) {
   int interreflection_rays = 16;
   int reflection_rays = 4;
   float reflection_alpha = 0.1f;
-  // The photos' blur (px, standard deviation): a camera's lens and demosaicing, or in the
-  // synthetic shoots the renderer's Blackman-Harris pixel filter (0.29 px) with their
-  // textures' bilinear lookups about as wide again.
-  float albedo_psf = 0.5f;
+  // The blur of the albedo as fitted (px, standard deviation): the photos' own (a camera's lens
+  // and demosaicing, or in the synthetic shoots the renderer's Blackman-Harris pixel filter,
+  // 0.29 px, with their textures' bilinear lookups about as wide again), then the separate
+  // stage's bilinear lookup of each photo at a texel's projection (about 0.3 px more). 0.6 px
+  // with three steps rendered the synthetic shoots best of those tried (README, The pipeline).
+  float albedo_psf = 0.6f;
+  int albedo_deblur_iterations = 3;
   std::string normals = "auto";
   return relume::StageMain(
       "fit", argc, argv,
@@ -146,6 +149,12 @@ int main(int argc, char** argv) {
                        "seam (0: keep the map as the photos saw it)")
             ->check(CLI::Range(0.0, 2.0))
             ->capture_default_str();
+        app.add_option("--albedo-deblur-iterations", albedo_deblur_iterations,
+                       "Steps of the deblur's iteration (Van Cittert's, each value kept within "
+                       "its 3 x 3 neighbours' range): 1 undoes the blur to second order, more "
+                       "to higher orders")
+            ->check(CLI::Range(1, 16))
+            ->capture_default_str();
         app.add_option("--fill-neighbours", options.fill_neighbours,
                        "Texels without data take the median material of this many nearest "
                        "fitted texels (0: they keep the prior, black where no photo saw them)")
@@ -190,7 +199,8 @@ int main(int argc, char** argv) {
             {"metal_f0", options.metal_f0},
             {"metal_max_diffuse", options.metal_max_diffuse},
             {"fill_neighbours", options.fill_neighbours},
-            {"albedo_deblur", albedo_psf}};
+            {"albedo_deblur", albedo_psf},
+            {"albedo_deblur_iterations", albedo_deblur_iterations}};
         relume::StageRun run(ws, "fit", params, {ws / "separate", ws / "mesh", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("fit is up to date; skipping (use --force to rerun)");
@@ -248,11 +258,11 @@ int main(int argc, char** argv) {
           // The blur reaches 2 sigma across a chart's edge.
           seam_band = int(std::ceil(2.0f * sigma));
           relume::ReplaceSeamBand(atlas, seam_band, &maps.diffuse_albedo);
-          relume::DeblurAlbedo(atlas, sigma, &maps.diffuse_albedo);
+          relume::DeblurAlbedo(atlas, sigma, albedo_deblur_iterations, &maps.diffuse_albedo);
           spdlog::info(
-              "diffuse albedo deblurred: the photos' blur of {:.2f} px is {:.2f} texels (a photo "
-              "pixel spans {:.2f}); {} texels along the charts' edges taken from inside",
-              albedo_psf, sigma, pixel, seam_band);
+              "diffuse albedo deblurred ({} steps): the blur of {:.2f} px is {:.2f} texels (a "
+              "photo pixel spans {:.2f}); {} texels along the charts' edges taken from inside",
+              albedo_deblur_iterations, albedo_psf, sigma, pixel, seam_band);
         }
         const relume::fs::path maps_dir = run.Output() / "maps";
         relume::fs::create_directories(maps_dir);

@@ -43,22 +43,27 @@ TEST(AlbedoDeblur, SharpensABlurredEdgeAndLeavesFlatPaint) {
     const float share = float(Phi((x + 0.5 - edge) / sigma));
     albedo.SetRgb(x, y, dark + share * (light - dark));
   }
-  Image deblurred = albedo;
-  DeblurAlbedo(atlas, float(sigma), &deblurred);
-  double before = 0.0, after = 0.0;
-  for (int y = 8; y < 56; ++y) {
-    for (int x = 8; x < 56; ++x) {
-      const glm::vec3 step = x + 0.5 < edge ? dark : light;
-      if (std::abs(x + 0.5 - edge) > 6) {  // flat paint, the kernel's reach away from the edge
-        EXPECT_NEAR(deblurred.At(x, y, 0), step.x, 1e-4f) << x;
-        continue;
+  // The squared error to the paints' step (as PSNR counts it) after `iterations` steps.
+  auto error_after = [&](int iterations) {
+    Image deblurred = albedo;
+    DeblurAlbedo(atlas, float(sigma), iterations, &deblurred);
+    double error = 0.0;
+    for (int y = 8; y < 56; ++y) {
+      for (int x = 8; x < 56; ++x) {
+        const glm::vec3 step = x + 0.5 < edge ? dark : light;
+        if (std::abs(x + 0.5 - edge) > 6) {  // flat paint, the kernel's reach away from the edge
+          EXPECT_NEAR(deblurred.At(x, y, 0), step.x, 1e-4f) << x;
+          continue;
+        }
+        error += std::pow(deblurred.At(x, y, 0) - step.x, 2);
       }
-      before += std::pow(albedo.At(x, y, 0) - step.x, 2);
-      after += std::pow(deblurred.At(x, y, 0) - step.x, 2);
     }
-  }
-  // The squared error to the paints' step, as PSNR counts it.
-  EXPECT_LT(after, 0.75 * before) << after / before;  // 0.65: one step of the series
+    return error;
+  };
+  const double before = error_after(0), one = error_after(1), three = error_after(3);
+  EXPECT_LT(one, 0.75 * before) << one / before;  // 0.65: one step of the series
+  // Each further step takes out more of the blur (0.38 of the error is left after three).
+  EXPECT_LT(three, 0.8 * one) << three / one;
 }
 
 // A texel the fit got wrong, brighter than all around it, stays as bright, not brighter; its
@@ -71,11 +76,13 @@ TEST(AlbedoDeblur, DoesNotAmplifyAnOutlier) {
     albedo.SetRgb(int(texel % kRes), int(texel / kRes), glm::vec3(0.3f));
   }
   albedo.SetRgb(20, 20, glm::vec3(0.6f));
-  DeblurAlbedo(atlas, 1.0f, &albedo);
+  DeblurAlbedo(atlas, 1.0f, 3, &albedo);
   EXPECT_NEAR(albedo.At(20, 20, 0), 0.6f, 1e-6f);
   for (int dy = -3; dy <= 3; ++dy) {
     for (int dx = -3; dx <= 3; ++dx) {
-      if (dx != 0 || dy != 0) EXPECT_NEAR(albedo.At(20 + dx, 20 + dy, 1), 0.3f, 1e-6f);
+      if (dx != 0 || dy != 0) {
+        EXPECT_NEAR(albedo.At(20 + dx, 20 + dy, 1), 0.3f, 1e-6f);
+      }
     }
   }
 }
@@ -102,7 +109,7 @@ TEST(AlbedoDeblur, KeepsToItsOwnChart) {
     const uint32_t texel = atlas.texel_of_index[t];
     albedo.SetRgb(int(texel % kRes), int(texel / kRes), ChartPaint(atlas, t));
   }
-  DeblurAlbedo(atlas, 1.5f, &albedo);
+  DeblurAlbedo(atlas, 1.5f, 3, &albedo);
   ExpectChartPaint(atlas, albedo);
 }
 
@@ -148,12 +155,15 @@ TEST(AlbedoDeblur, ZeroWidthIsANoOpAndBadInputIsRefused) {
   Image albedo(kRes, kRes, 3, 0.3f);
   albedo.SetRgb(10, 10, glm::vec3(0.9f));
   Image same = albedo;
-  DeblurAlbedo(atlas, 0.0f, &same);
+  DeblurAlbedo(atlas, 0.0f, 3, &same);
   EXPECT_EQ(same.pixels, albedo.pixels);
-  EXPECT_THROW(DeblurAlbedo(atlas, -1.0f, &same), Error);
-  EXPECT_THROW(DeblurAlbedo(atlas, std::nanf(""), &same), Error);
+  DeblurAlbedo(atlas, 1.0f, 0, &same);
+  EXPECT_EQ(same.pixels, albedo.pixels);
+  EXPECT_THROW(DeblurAlbedo(atlas, -1.0f, 1, &same), Error);
+  EXPECT_THROW(DeblurAlbedo(atlas, 1.0f, -1, &same), Error);
+  EXPECT_THROW(DeblurAlbedo(atlas, std::nanf(""), 1, &same), Error);
   Image small(kRes / 2, kRes / 2, 3, 0.3f);
-  EXPECT_THROW(DeblurAlbedo(atlas, 1.0f, &small), Error);
+  EXPECT_THROW(DeblurAlbedo(atlas, 1.0f, 1, &small), Error);
 }
 
 // A camera 1 m in front of a 2 cm square, looking at it head on with fx 500: a pixel spans

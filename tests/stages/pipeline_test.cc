@@ -130,13 +130,14 @@ TEST_F(PipelineTest, RunBuildsValidBundle) {
   EXPECT_LT(shadowed, 0.05 * samples) << shadowed << " of " << samples;
   const Json fit = ReadJsonFile(ws / "fit" / "record.json");
   EXPECT_GT(fit["summary"]["fitted"].get<double>(), 0.5 * fit["summary"]["texels"].get<double>());
-  // The albedo is deblurred (the default) by the photos' blur in texels, which on this
-  // 128-texel atlas is a small share of a texel, and the map as fitted is kept beside it for
+  // The albedo is deblurred (the default) by the blur in texels, which on this 128-texel atlas
+  // is a share of a texel, and the map as fitted is kept beside it for
   // the bake stage, not for the bundle.
-  EXPECT_EQ(fit["parameters"]["albedo_deblur"].get<double>(), 0.5);
+  EXPECT_NEAR(fit["parameters"]["albedo_deblur"].get<double>(), 0.6, 1e-6);
+  EXPECT_EQ(fit["parameters"]["albedo_deblur_iterations"].get<int>(), 3);
   const double deblur_texels = fit["summary"]["albedo_deblur_texels"].get<double>();
   EXPECT_GT(deblur_texels, 0.0);
-  EXPECT_LT(deblur_texels, 0.5);
+  EXPECT_LT(deblur_texels, 0.6);
   // Its charts' outer ring (the blur's reach, 2 sigma, rounded up) is taken from inside.
   EXPECT_EQ(fit["summary"]["albedo_seam_band"].get<int>(), 1);
   EXPECT_TRUE(fs::exists(ws / "fit" / "maps" / "diffuse_albedo_fitted.exr"));
@@ -316,11 +317,11 @@ TEST_F(PipelineTest, EvaluateWritesFiniteMetrics) {
 TEST_F(PipelineTest, EvaluateRefusesAnUnknownLightType) {
   const fs::path ws = BaseWorkspace();
   const fs::path out = dir_ / "eval_typo";
-  const Result r = Exec("relume",
-                        {"evaluate", "--bundle", (ws / "bundle").string(), "--truth",
-                         TrimmedTruth(dir_).string(), "--out", out.string(), "--light-types",
-                         "flash,enviroment"},
-                        dir_);
+  const Result r = Exec(
+      "relume",
+      {"evaluate", "--bundle", (ws / "bundle").string(), "--truth", TrimmedTruth(dir_).string(),
+       "--out", out.string(), "--light-types", "flash,enviroment"},
+      dir_);
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("enviroment"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out / "metrics.json"));
