@@ -36,8 +36,9 @@ int main(int argc, char** argv) {
   // The blur of the albedo as fitted (px, standard deviation): the photos' own (a camera's lens
   // and demosaicing, or in the synthetic shoots the renderer's Blackman-Harris pixel filter,
   // 0.29 px, with their textures' bilinear lookups about as wide again), then the separate
-  // stage's bilinear lookup of each photo at a texel's projection (about 0.3 px more). 0.6 px
-  // with three steps rendered the synthetic shoots best of those tried (README, The pipeline).
+  // stage's bilinear lookup of each photo at a texel's projection (about 0.3 px more). Of those
+  // tried on the synthetic shoots, 0.6 px with three steps gave the sharpest albedo map whose
+  // renders did not lose on the whole (README, The pipeline).
   float albedo_psf = 0.6f;
   int albedo_deblur_iterations = 3;
   std::string normals = "auto";
