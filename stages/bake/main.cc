@@ -2,6 +2,8 @@
 // every file's role, size and SHA-256), including the per-view microfacet samples for IBR.
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+
 #include "relume/bundle.h"
 #include "relume/error.h"
 #include "relume/interreflection.h"
@@ -76,20 +78,24 @@ int main(int argc, char** argv) {
         // fit estimated them (the separate stage's albedo). The record is the workspace's: a
         // value outside the fit's own range (an edited or hostile record) is refused rather
         // than cast rays without bound.
-        const auto fit_parameter = [&](const char* name, double fallback, double low, double high) {
+        const auto fit_parameter = [&](const char* name, double fallback, double low, double high,
+                                       bool whole = false) {
           const relume::Json::json_pointer pointer(std::string("/stages/fit/parameters/") + name);
           if (!bundle.provenance.contains(pointer)) return fallback;
           const relume::Json& value = bundle.provenance.at(pointer);
-          if (!value.is_number() || !(value.get<double>() >= low && value.get<double>() <= high)) {
-            relume::Fail("{}: the fit's parameter {} is {}; expected a number from {} to {}",
-                         (ws / "fit" / "record.json").string(), name, value.dump(), low, high);
+          if (!value.is_number() || !(value.get<double>() >= low && value.get<double>() <= high) ||
+              (whole && value.get<double>() != std::floor(value.get<double>()))) {
+            relume::Fail("{}: the fit's parameter {} is {}; expected a {} from {} to {}",
+                         (ws / "fit" / "record.json").string(), name, value.dump(),
+                         whole ? "whole number" : "number", low, high);
           }
           return value.get<double>();
         };
+        // Ray counts: a fractional one is an edited record, not a count to round.
         const int interreflection_rays =
-            int(fit_parameter("interreflection_rays", 0, 0, relume::kMaxInterreflectionRays));
+            int(fit_parameter("interreflection_rays", 0, 0, relume::kMaxInterreflectionRays, true));
         const int reflection_rays =
-            int(fit_parameter("reflection_rays", 0, 0, relume::kMaxReflectionRays));
+            int(fit_parameter("reflection_rays", 0, 0, relume::kMaxReflectionRays, true));
         const float reflection_alpha =
             float(fit_parameter("reflection_alpha", 0.1, relume::kMinReflectionLobeAlpha, 1.0));
         std::vector<glm::vec3> indirect, reflected;

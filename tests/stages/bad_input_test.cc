@@ -239,13 +239,14 @@ TEST_F(BadInputTest, ImportedCamerasWithAbsurdSize) {
 }
 
 // The bake casts as many rays as the fit's record says the fit did: a record edited to ask for
-// a hundred million, or for a word, is refused by name before any ray is cast.
+// a hundred million, for a word, or for a fraction of a ray, is refused by name before any ray
+// is cast.
 TEST_F(BadInputTest, FitRecordWithRayCountOutOfRange) {
   CopyShootAndWorkspace();
   const fs::path record = ws_ / "fit" / "record.json";
   Json json = ReadJsonFile(record);
   ASSERT_TRUE(json["parameters"].contains("reflection_rays")) << json.dump();
-  for (const Json& rays : {Json(100000000), Json("many")}) {
+  for (const Json& rays : {Json(100000000), Json("many"), Json(2.5)}) {
     json["parameters"]["reflection_rays"] = rays;
     WriteJsonFileAtomic(record, json);
     const Result r = RelumeRun({"--only", "bake", "--force"});
