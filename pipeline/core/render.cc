@@ -112,6 +112,14 @@ struct Renderer::Impl {
     return len > 1e-6f ? n / len : fallback;
   }
 
+  // The fitted model is shaded with the normals it was fitted with, and so is ibr's lobe
+  // transport, which carries the photos' samples along that fitted lobe: about the mesh's
+  // normal, a reconstructed surface's bumps would move every reflection. METHOD §5's blending
+  // as written reflects about the mesh's normals.
+  bool ShadesWithFittedNormals(const RenderOptions& o) const {
+    return refined_normals && (o.method == RenderMethod::kFitted || o.ibr_lobe_transport);
+  }
+
   // --- image-based (METHOD §4–5) -------------------------------------------------------
 
   // Calls fn(bilinear weight, halfway vector h_i, microfacet sample M_i (its observation),
@@ -365,18 +373,19 @@ struct Renderer::Impl {
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
     // Everything the cached irradiance depends on: two lights of one name (a file edited
     // between renders, or a test) must not share a cache.
-    const std::string key = fmt::format(
-        "{}/{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
-        LightTypeName(light.type), o.shadows, o.irradiance_samples, RenderMethodName(o.method),
-        int(light.shape), light.center.x, light.center.y, light.center.z, light.normal.x,
-        light.normal.y, light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z,
-        light.size.x, light.size.y, light.radiance, light.file.string(), light.strength);
+    const std::string key =
+        fmt::format("{}/{}/{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
+                    LightTypeName(light.type), o.shadows, o.irradiance_samples,
+                    RenderMethodName(o.method), ShadesWithFittedNormals(o), int(light.shape),
+                    light.center.x, light.center.y, light.center.z, light.normal.x, light.normal.y,
+                    light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z, light.size.x,
+                    light.size.y, light.radiance, light.file.string(), light.strength);
     std::lock_guard<std::mutex> lock(cache_mutex);
     auto& cache = caches[key];
     if (!cache) {
       cache = std::make_unique<IrradianceCache>(
           bundle.atlas, scene, light, o.irradiance_samples, o.shadows,
-          o.method == RenderMethod::kFitted && refined_normals ? &fitted_normals : nullptr);
+          ShadesWithFittedNormals(o) ? &fitted_normals : nullptr);
     }
     return *cache;
   }
@@ -391,7 +400,7 @@ struct Renderer::Impl {
     s.v = -dir;
     s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
     *fp = Footprint(bundle.atlas, s.texel);
-    if (o.method == RenderMethod::kFitted && refined_normals) s.n = FittedNormal(*fp, s.n);
+    if (ShadesWithFittedNormals(o)) s.n = FittedNormal(*fp, s.n);
     // Along silhouettes the smooth normal reflects the view below the flat triangle: lift it.
     s.n = ValidReflectionNormal(mesh.FaceNormal(hit.face), s.v, s.n);
     s.material = bundle.maps.Sample(bundle.atlas, s.texel);

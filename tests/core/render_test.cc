@@ -65,6 +65,14 @@ RenderOptions Options(RenderMethod method, int env_samples = 16) {
   return o;
 }
 
+// The camera's own flash, as a light to render with.
+Light HeadOnFlash() {
+  Light flash;
+  flash.name = "flash";
+  flash.type = LightType::kFlash;
+  return flash;
+}
+
 // Where the centre pixel's ray meets the plane z = 0, for the closed form.
 glm::dvec3 CentreHit(const Camera& c) {
   const glm::dvec3 d = c.PixelRay({32.5, 32.5});
@@ -116,9 +124,7 @@ TEST(Render, PointLightOnDiffusePlaneMatchesClosedForm) {
 TEST(Render, FlashOnDiffusePlaneMatchesClosedForm) {
   const Bundle bundle = PlaneBundle(false);
   const Renderer renderer(bundle);
-  Light flash;
-  flash.name = "flash";
-  flash.type = LightType::kFlash;
+  const Light flash = HeadOnFlash();
   const Camera view = DownCamera();
   const glm::dvec3 at = view.FlashPosition(bundle.flash.offset_camera);
   EXPECT_NEAR(at.z, 1.0, 1e-12);
@@ -259,13 +265,20 @@ TEST(Render, AreaLightsOnDiffusePlaneMatchClosedForms) {
 
 // A polished plane (no diffuse) with maps F0 = `map_f0`, photographed by two flash photos
 // only 15 degrees either side of the normal, whose microfacet samples are exact for
-// F0 = `photo_f0`: M_i = photo_f0 D(h_i).
-Bundle PolishedPlaneSeenAt15Degrees(float map_f0, float photo_f0, float alpha) {
+// F0 = `photo_f0`: M_i = photo_f0 D(h_i). With a `refined_normal` other than the plane's, the
+// normal map holds it and the samples are exact about it.
+Bundle PolishedPlaneSeenAt15Degrees(float map_f0, float photo_f0, float alpha,
+                                    glm::vec3 refined_normal = {0.0f, 0.0f, 1.0f}) {
   Bundle bundle = PlaneBundle(false);
   const int res = bundle.atlas.resolution;
   bundle.maps.diffuse_albedo = Image(res, res, 3, 0.0f);
   bundle.maps.specular_f0 = Image(res, res, 3, map_f0);
   bundle.maps.ggx_alpha = Image(res, res, 1, alpha);
+  for (int y = 0; y < res; ++y) {
+    for (int x = 0; x < res; ++x) {
+      for (int c = 0; c < 3; ++c) bundle.maps.normal.At(x, y, c) = refined_normal[c];
+    }
+  }
   auto looking_at_origin = [](const glm::dvec3& centre) {
     Camera c = DownCamera();
     const glm::dvec3 z = glm::normalize(-centre);
@@ -283,11 +296,24 @@ Bundle PolishedPlaneSeenAt15Degrees(float map_f0, float photo_f0, float alpha) {
   for (size_t t = 0; t < bundle.atlas.Count(); ++t) {
     for (uint32_t i = 0; i < photos.size(); ++i) {
       const glm::vec3 h = HalfwayVector(bundle.atlas.positions[t], photos[i]);
-      bundle.ibr_samples.obs.push_back({i, glm::vec3(photo_f0 * GgxD(h.z, alpha))});
+      bundle.ibr_samples.obs.push_back(
+          {i, glm::vec3(photo_f0 * GgxD(glm::dot(refined_normal, h), alpha))});
     }
     bundle.ibr_samples.offsets.push_back(bundle.ibr_samples.obs.size());
   }
   return bundle;
+}
+
+// The centre pixel of DownCamera under its own flash, for a specular-only lobe about normal n
+// whose photos' reflectance is f0: I cos / r^2 f0 D(h) / (4 n.l n.v).
+double FlashLobeClosedForm(const Bundle& bundle, const glm::dvec3& n, double f0, double alpha) {
+  const Camera view = DownCamera();
+  const glm::dvec3 x = CentreHit(view);
+  const glm::dvec3 q = view.FlashPosition(bundle.flash.offset_camera);
+  const glm::dvec3 l = glm::normalize(q - x), v = glm::normalize(view.Center() - x);
+  const double n_dot_l = glm::dot(n, l), n_dot_v = glm::dot(n, v);
+  return bundle.flash.intensity * n_dot_l / glm::dot(q - x, q - x) * f0 *
+         GgxD(glm::dot(n, glm::normalize(l + v)), alpha) / (4.0 * n_dot_l * n_dot_v);
 }
 
 // A polished plane (F0 0.5, alpha 0.1, no diffuse term) photographed only from 15 degrees either
@@ -300,16 +326,9 @@ TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   constexpr float kF0 = 0.5f, kAlpha = 0.1f;
   Bundle bundle = PolishedPlaneSeenAt15Degrees(kF0, kF0, kAlpha);
   const Renderer renderer(bundle);
-  Light flash;
-  flash.name = "flash";
-  flash.type = LightType::kFlash;
+  const Light flash = HeadOnFlash();
   const Camera view = DownCamera();
-  const glm::dvec3 x = CentreHit(view);
-  const glm::dvec3 q = view.FlashPosition(bundle.flash.offset_camera);
-  const glm::dvec3 l = glm::normalize(q - x), v = glm::normalize(view.Center() - x);
-  const double n_dot_h = glm::normalize(l + v).z;
-  const double expected = bundle.flash.intensity * l.z / glm::dot(q - x, q - x) * kF0 *
-                          GgxD(n_dot_h, double(kAlpha)) / (4.0 * l.z * v.z);
+  const double expected = FlashLobeClosedForm(bundle, {0, 0, 1}, kF0, kAlpha);
   RenderOptions o = Options(RenderMethod::kIbr);
   o.bounces = 0;
   const float carried = renderer.Render(view, flash, o).Rgb(32, 32).y;
@@ -327,6 +346,28 @@ TEST(Render, IbrCarriesThePhotosSamplesAlongTheLobeToThePeak) {
   o.ibr_lobe_transport = true;
   const float clipped = Renderer(bundle).Render(view, flash, o).Rgb(32, 32).y;
   EXPECT_NEAR(clipped, expected, 0.03 * expected);
+}
+
+// Where the fit refined the normals, its lobe lies about them, and so does the photos'
+// reflectance carried along it: a plane whose map tilts the normal 4 degrees, its photo
+// samples exact about that normal, renders under the head-on flash as the tilted lobe says.
+// About the plane's own normal the same samples would be carried to the wrong peak.
+TEST(Render, IbrCarriesThePhotosSamplesAboutTheRefinedNormal) {
+  constexpr float kF0 = 0.5f, kAlpha = 0.1f;
+  const float tilt = glm::radians(4.0f);
+  const glm::vec3 n(std::sin(tilt), 0.0f, std::cos(tilt));
+  Bundle bundle = PolishedPlaneSeenAt15Degrees(kF0, kF0, kAlpha, n);
+  const Light flash = HeadOnFlash();
+  const Camera view = DownCamera();
+  const double expected = FlashLobeClosedForm(bundle, glm::dvec3(n), kF0, kAlpha);
+  RenderOptions o = Options(RenderMethod::kIbr);
+  o.bounces = 0;
+  const float carried = Renderer(bundle).Render(view, flash, o).Rgb(32, 32).y;
+  EXPECT_NEAR(carried, expected, 0.03 * expected);
+
+  bundle.maps.normal = Image(bundle.atlas.resolution, bundle.atlas.resolution, 3, 0.0f);
+  const float about_the_mesh = Renderer(bundle).Render(view, flash, o).Rgb(32, 32).y;
+  EXPECT_GT(std::abs(about_the_mesh - expected), 0.2 * expected);
 }
 
 // Under an environment the photos' reflectance scales the whole fitted lobe: a bright cap
