@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <vector>
 
 #include "relume/brdf.h"
 #include "relume/image.h"
@@ -22,5 +23,12 @@ struct MaterialMaps {
   // Bilinear material at continuous texel coordinates, using only covered texels.
   Material Sample(const TexelAtlas& atlas, glm::vec2 texel) const;
 };
+
+// Per atlas texel, the normal to shade with: the normal map's where it holds one (a
+// world-space unit normal at atlas resolution), the atlas' own elsewhere. `refined`, when
+// given, says whether any of them differs from the atlas' (a fit that kept the mesh's normals
+// writes the mesh's).
+std::vector<glm::vec3> ShadingNormals(const TexelAtlas& atlas, const Image& normal_map,
+                                      bool* refined = nullptr);
 
 }  // namespace relume

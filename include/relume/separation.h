@@ -87,12 +87,14 @@ glm::vec3 EstimateDiffuse(const glm::vec3& x, const glm::vec3& n, const Observat
 // again under any light. `reflected`, when given, holds L_refl (FlashReflection, as the fit
 // saw it), the lit walls seen in the mirror direction, times `specular_f0` (the fitted F0 at
 // atlas resolution): a reflection of the object under the flash, not the lobe's response to
-// it. The IBR renderer blends these.
+// it. `normals`, when given, are the texels' shading normals (the fit's refined ones, which the
+// renderer shades with); else the atlas'. The IBR renderer blends these.
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,
                               const Image& diffuse,
                               const std::vector<glm::vec3>* indirect = nullptr,
                               const std::vector<glm::vec3>* reflected = nullptr,
-                              const Image* specular_f0 = nullptr);
+                              const Image* specular_f0 = nullptr,
+                              const std::vector<glm::vec3>* normals = nullptr);
 
 }  // namespace relume

@@ -47,4 +47,24 @@ Material MaterialMaps::Sample(const TexelAtlas& atlas, glm::vec2 texel) const {
   return sum;
 }
 
+std::vector<glm::vec3> ShadingNormals(const TexelAtlas& atlas, const Image& normal_map,
+                                      bool* refined) {
+  std::vector<glm::vec3> normals = atlas.normals;
+  if (refined) *refined = false;
+  if (normal_map.width != atlas.resolution || normal_map.height != atlas.resolution ||
+      normal_map.channels < 3) {
+    return normals;
+  }
+  for (size_t t = 0; t < normals.size(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const glm::vec3 n = normal_map.Rgb(int(texel % uint32_t(normal_map.width)),
+                                       int(texel / uint32_t(normal_map.width)));
+    const float len = glm::length(n);
+    if (!(std::isfinite(len) && len > 0.5f)) continue;
+    normals[t] = n / len;
+    if (refined && glm::dot(normals[t], atlas.normals[t]) < 0.99999f) *refined = true;
+  }
+  return normals;
+}
+
 }  // namespace relume

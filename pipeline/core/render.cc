@@ -79,8 +79,10 @@ struct Renderer::Impl {
   mutable std::mutex cache_mutex;
   mutable std::map<std::string, std::unique_ptr<IrradianceCache>> caches;
 
-  // The fit's refined normal per atlas texel (the atlas' own where the map has none): the
-  // fitted model is shaded with the normals it was fitted with.
+  // The fit's refined normal per atlas texel (the atlas' own where the map has none). Both
+  // methods shade with them: the fitted model was fitted about them, and the bake computes the
+  // photos' microfacet samples about them, which ibr's lobe transport then carries along that
+  // fitted lobe (about the mesh's normal a reconstructed surface's bumps moved every reflection).
   std::vector<glm::vec3> fitted_normals;
   bool refined_normals = false;  // false: the map is the mesh's normals; shade with the mesh's
 
@@ -89,20 +91,7 @@ struct Renderer::Impl {
         scene(b.mesh),
         photos(PhotoGeometries(b.cameras, b.flash)),
         visibility(b.atlas, scene) {
-    fitted_normals = b.atlas.normals;
-    const Image& map = b.maps.normal;
-    if (map.width != b.atlas.resolution || map.height != b.atlas.resolution || map.channels < 3) {
-      return;
-    }
-    for (size_t t = 0; t < fitted_normals.size(); ++t) {
-      const uint32_t texel = b.atlas.texel_of_index[t];
-      const glm::vec3 n =
-          map.Rgb(int(texel % uint32_t(map.width)), int(texel / uint32_t(map.width)));
-      const float len = glm::length(n);
-      if (!(std::isfinite(len) && len > 0.5f)) continue;
-      fitted_normals[t] = n / len;
-      refined_normals |= glm::dot(fitted_normals[t], b.atlas.normals[t]) < 0.99999f;
-    }
+    fitted_normals = ShadingNormals(b.atlas, b.maps.normal, &refined_normals);
   }
 
   glm::vec3 FittedNormal(const TexelFootprint& fp, const glm::vec3& fallback) const {
@@ -110,14 +99,6 @@ struct Renderer::Impl {
     for (int k = 0; k < fp.count; ++k) n += fp.weight[k] * fitted_normals[size_t(fp.index[k])];
     const float len = glm::length(n);
     return len > 1e-6f ? n / len : fallback;
-  }
-
-  // The fitted model is shaded with the normals it was fitted with, and so is ibr's lobe
-  // transport, which carries the photos' samples along that fitted lobe: about the mesh's
-  // normal, a reconstructed surface's bumps would move every reflection. METHOD §5's blending
-  // as written reflects about the mesh's normals.
-  bool ShadesWithFittedNormals(const RenderOptions& o) const {
-    return refined_normals && (o.method == RenderMethod::kFitted || o.ibr_lobe_transport);
   }
 
   // --- image-based (METHOD §4–5) -------------------------------------------------------
@@ -373,26 +354,24 @@ struct Renderer::Impl {
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
     // Everything the cached irradiance depends on: two lights of one name (a file edited
     // between renders, or a test) must not share a cache.
-    const std::string key =
-        fmt::format("{}/{}/{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
-                    LightTypeName(light.type), o.shadows, o.irradiance_samples,
-                    RenderMethodName(o.method), ShadesWithFittedNormals(o), int(light.shape),
-                    light.center.x, light.center.y, light.center.z, light.normal.x, light.normal.y,
-                    light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z, light.size.x,
-                    light.size.y, light.radiance, light.file.string(), light.strength);
+    const std::string key = fmt::format(
+        "{}/{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
+        LightTypeName(light.type), o.shadows, o.irradiance_samples, RenderMethodName(o.method),
+        int(light.shape), light.center.x, light.center.y, light.center.z, light.normal.x,
+        light.normal.y, light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z,
+        light.size.x, light.size.y, light.radiance, light.file.string(), light.strength);
     std::lock_guard<std::mutex> lock(cache_mutex);
     auto& cache = caches[key];
     if (!cache) {
-      cache = std::make_unique<IrradianceCache>(
-          bundle.atlas, scene, light, o.irradiance_samples, o.shadows,
-          ShadesWithFittedNormals(o) ? &fitted_normals : nullptr);
+      cache =
+          std::make_unique<IrradianceCache>(bundle.atlas, scene, light, o.irradiance_samples,
+                                            o.shadows, refined_normals ? &fitted_normals : nullptr);
     }
     return *cache;
   }
 
   // The shading point where a ray of direction `dir` met the mesh.
-  SurfacePoint SurfaceAt(const RayHit& hit, const glm::vec3& dir, const RenderOptions& o,
-                         TexelFootprint* fp) const {
+  SurfacePoint SurfaceAt(const RayHit& hit, const glm::vec3& dir, TexelFootprint* fp) const {
     const Mesh& mesh = bundle.mesh;
     SurfacePoint s;
     s.x = mesh.PositionAt(hit.face, hit.u, hit.v);
@@ -400,7 +379,7 @@ struct Renderer::Impl {
     s.v = -dir;
     s.texel = UvToTexel(mesh.UvAt(hit.face, hit.u, hit.v), bundle.atlas.resolution);
     *fp = Footprint(bundle.atlas, s.texel);
-    if (ShadesWithFittedNormals(o)) s.n = FittedNormal(*fp, s.n);
+    if (refined_normals) s.n = FittedNormal(*fp, s.n);
     // Along silhouettes the smooth normal reflects the view below the flat triangle: lift it.
     s.n = ValidReflectionNormal(mesh.FaceNormal(hit.face), s.v, s.n);
     s.material = bundle.maps.Sample(bundle.atlas, s.texel);
@@ -473,7 +452,7 @@ struct Renderer::Impl {
       const RayHit hit = scene.Intersect(s.x + s.n * scene.Epsilon() * 4.0f, l);
       if (!hit.hit) break;
       TexelFootprint fp;
-      s = SurfaceAt(hit, l, o, &fp);
+      s = SurfaceAt(hit, l, &fp);
       sum += throughput * ShadeDirect(s, fp, f.view, f.light, f.fitted_cache, samples, seq, o);
     }
     return sum;
@@ -493,7 +472,7 @@ struct Renderer::Impl {
     }
     *alpha = 1;
     TexelFootprint fp;
-    const SurfacePoint s = SurfaceAt(hit, dir, o, &fp);
+    const SurfacePoint s = SurfaceAt(hit, dir, &fp);
     glm::vec3 radiance = ShadeDirect(s, fp, f.view, f.light, f.cache, f.light_samples, seq, o);
     if (o.bounces > 0) {
       glm::vec3 indirect(0.0f);

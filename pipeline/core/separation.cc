@@ -286,7 +286,8 @@ SeparationResult SeparateShoot(const Shoot& shoot, const CameraSet& cameras, con
 SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& samples,
                               const std::vector<PhotoGeometry>& photos, double flash_intensity,
                               const Image& diffuse, const std::vector<glm::vec3>* indirect,
-                              const std::vector<glm::vec3>* reflected, const Image* specular_f0) {
+                              const std::vector<glm::vec3>* reflected, const Image* specular_f0,
+                              const std::vector<glm::vec3>* normals) {
   if (indirect && indirect->size() != samples.obs.size()) {
     Fail("{} interreflection values for {} samples", indirect->size(), samples.obs.size());
   }
@@ -294,6 +295,9 @@ SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& sample
     Fail("{} reflection values for {} samples", reflected->size(), samples.obs.size());
   }
   if (reflected && !specular_f0) Fail("the light seen in reflection needs an F0 map to scale it");
+  if (normals && normals->size() != atlas.Count()) {
+    Fail("{} shading normals for {} texels", normals->size(), atlas.Count());
+  }
   SampleStack out = samples;
   const float e = float(flash_intensity);
   tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
@@ -301,10 +305,10 @@ SampleStack MicrofacetSamples(const TexelAtlas& atlas, const SampleStack& sample
     const int x = int(texel % atlas.resolution), y = int(texel / atlas.resolution);
     const glm::vec3 rho = diffuse.Rgb(x, y);
     const glm::vec3 f0 = reflected ? specular_f0->Rgb(x, y) : glm::vec3(0.0f);
+    const glm::vec3& n = normals ? (*normals)[t] : atlas.normals[t];
     for (uint64_t k = out.offsets[t]; k < out.offsets[t + 1]; ++k) {
       Observation& o = out.obs[k];
-      const SampleGeometry g =
-          ObservationGeometry(atlas.positions[t], atlas.normals[t], photos[o.photo]);
+      const SampleGeometry g = ObservationGeometry(atlas.positions[t], n, photos[o.photo]);
       const glm::vec3 irradiance = glm::vec3(e * std::max(g.n_dot_l, 0.0f) / g.r2) +
                                    (indirect ? (*indirect)[k] : glm::vec3(0.0f));
       const glm::vec3 residual = o.radiance - rho / float(kPi) * irradiance -

@@ -111,10 +111,13 @@ int main(int argc, char** argv) {
                                               bundle.flash.intensity, estimate, reflection_rays,
                                               reflection_alpha);
         }
+        // About the normals the renderer shades with: the fit's, where it refined them.
+        const std::vector<glm::vec3> normals =
+            relume::ShadingNormals(bundle.atlas, bundle.maps.normal);
         bundle.ibr_samples = relume::MicrofacetSamples(
             bundle.atlas, samples, photos, bundle.flash.intensity, fitted_albedo,
             indirect.empty() ? nullptr : &indirect, reflected.empty() ? nullptr : &reflected,
-            &bundle.maps.specular_f0);
+            &bundle.maps.specular_f0, &normals);
         spdlog::info("[3/3] writing the bundle");
         relume::WriteBundle(run.Output(), bundle);
         run.Commit({{"texels", bundle.atlas.Count()}, {"photos", bundle.cameras.cameras.size()}});

@@ -2,6 +2,8 @@
 // radiance once the fitted diffuse term, under the flash and its interreflection, is taken out.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "relume/brdf.h"
 #include "relume/error.h"
 #include "relume/separation.h"
@@ -97,6 +99,30 @@ TEST_F(MicrofacetSamplesTest, TheLitWallsSeenInReflectionAreTakenOut) {
   reflected.pop_back();
   EXPECT_THROW(MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, &indirect_, &reflected,
                                  &f0_map),
+               Error);
+}
+
+// Where the fit refined the texel's normal, the renderer shades about it, and the diffuse term
+// taken out of the photos must be the one about it: a diffuse surface whose true normal is
+// tilted 10 degrees leaves no specular about that normal, and reads as specular about the
+// atlas' own.
+TEST_F(MicrofacetSamplesTest, TheDiffuseTermIsTakenOutAboutTheShadingNormals) {
+  const float tilt = glm::radians(10.0f);
+  const std::vector<glm::vec3> normals = {glm::vec3(std::sin(tilt), 0.0f, std::cos(tilt))};
+  for (Observation& o : samples_.obs) {
+    const SampleGeometry g = ObservationGeometry(glm::vec3(0.0f), normals[0], photos_[o.photo]);
+    o.radiance = kAlbedo / float(kPi) * float(kFlash) * g.n_dot_l / g.r2;
+  }
+  const SampleStack about_refined = MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_,
+                                                      nullptr, nullptr, nullptr, &normals);
+  for (const Observation& o : about_refined.obs) {
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(o.radiance[c], 0.0f, 1e-5f) << "photo " << o.photo;
+  }
+  const SampleStack about_mesh = MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_);
+  EXPECT_GT(std::abs(about_mesh.obs[1].radiance.x), 0.01f);
+  const std::vector<glm::vec3> none;
+  EXPECT_THROW(MicrofacetSamples(atlas_, samples_, photos_, kFlash, albedo_, nullptr, nullptr,
+                                 nullptr, &none),
                Error);
 }
 
