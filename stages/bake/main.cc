@@ -24,7 +24,11 @@ int main(int argc, char** argv) {
       [&] {
         const relume::fs::path ws(workspace);
         const relume::fs::path shoot_json = relume::fs::path(shoot_dir) / "shoot.json";
-        relume::StageRun run(ws, "bundle", {{"schema_version", relume::kBundleSchemaVersion}},
+        // `microfacet_samples_about`: a bundle baked before the samples followed the fit's
+        // refined normals (the normals the renderer shades with) is out of date.
+        relume::StageRun run(ws, "bundle",
+                             {{"schema_version", relume::kBundleSchemaVersion},
+                              {"microfacet_samples_about", "shading_normals"}},
                              {ws / "mesh", ws / "separate", ws / "fit", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("bundle is up to date; skipping (use --force to rerun)");
