@@ -353,13 +353,14 @@ struct Renderer::Impl {
 
   const IrradianceCache& CacheFor(const Light& light, const RenderOptions& o) const {
     // Everything the cached irradiance depends on: two lights of one name (a file edited
-    // between renders, or a test) must not share a cache.
-    const std::string key = fmt::format(
-        "{}/{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
-        LightTypeName(light.type), o.shadows, o.irradiance_samples, RenderMethodName(o.method),
-        int(light.shape), light.center.x, light.center.y, light.center.z, light.normal.x,
-        light.normal.y, light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z,
-        light.size.x, light.size.y, light.radiance, light.file.string(), light.strength);
+    // between renders, or a test) must not share a cache. Not the method: both shade about
+    // the same normals, so ibr's frame and its fitted bounces share one cache.
+    const std::string key =
+        fmt::format("{}/{}/{}/{}/{}/{},{},{}/{},{},{}/{},{},{}/{},{}/{}/{}/{}", light.name,
+                    LightTypeName(light.type), o.shadows, o.irradiance_samples, int(light.shape),
+                    light.center.x, light.center.y, light.center.z, light.normal.x, light.normal.y,
+                    light.normal.z, light.u_axis.x, light.u_axis.y, light.u_axis.z, light.size.x,
+                    light.size.y, light.radiance, light.file.string(), light.strength);
     std::lock_guard<std::mutex> lock(cache_mutex);
     auto& cache = caches[key];
     if (!cache) {
@@ -429,9 +430,10 @@ struct Renderer::Impl {
     const Light& light;
     const RenderOptions& options;
     RenderOptions fitted;          // the options with the fitted method: the bounces' shading
-    const IrradianceCache* cache;  // for `options` (environment and area lights)
-    const IrradianceCache* fitted_cache;  // for `fitted`, when there are bounces
-    int light_samples;                    // per camera ray
+    // Environment and area lights' diffuse irradiance; the bounces' too, since both methods
+    // shade the diffuse term alike.
+    const IrradianceCache* cache;
+    int light_samples;  // per camera ray
   };
 
   // Global illumination: light that reached s after `bounces` reflections off the object, by
@@ -453,7 +455,7 @@ struct Renderer::Impl {
       if (!hit.hit) break;
       TexelFootprint fp;
       s = SurfaceAt(hit, l, &fp);
-      sum += throughput * ShadeDirect(s, fp, f.view, f.light, f.fitted_cache, samples, seq, o);
+      sum += throughput * ShadeDirect(s, fp, f.view, f.light, f.cache, samples, seq, o);
     }
     return sum;
   }
@@ -502,17 +504,10 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   RenderOptions fitted = o;
   fitted.method = RenderMethod::kFitted;
   const IrradianceCache* cache = cached ? &impl_->CacheFor(light, o) : nullptr;
-  const IrradianceCache* fitted_cache =
-      cached && o.bounces > 0 ? &impl_->CacheFor(light, fitted) : nullptr;
   std::atomic<uint64_t> rays{0};
   const int rays_per_pixel = grid * grid;
-  const Impl::Frame frame{view,
-                          light,
-                          o,
-                          fitted,
-                          cache,
-                          fitted_cache,
-                          std::max(1, o.environment_samples / rays_per_pixel)};
+  const Impl::Frame frame{view,   light, o,
+                          fitted, cache, std::max(1, o.environment_samples / rays_per_pixel)};
   // Pixels the silhouette crosses take edge_samples rays, each with as much fewer light
   // samples and paths as keeps the pixel's budget: against a bright background the pixel hangs
   // on how much of it the object covers, which 16 rays leave visibly noisy (on torus_metal's
@@ -523,13 +518,8 @@ Image Renderer::Render(const Camera& view, const Light& light, const RenderOptio
   RenderOptions edge = o, edge_fitted = fitted;
   edge.indirect_samples = edge_fitted.indirect_samples =
       std::max(1, int(std::lround(double(o.indirect_samples) * rays_per_pixel / edge_rays)));
-  const Impl::Frame edge_frame{view,
-                               light,
-                               edge,
-                               edge_fitted,
-                               cache,
-                               fitted_cache,
-                               std::max(1, o.environment_samples / edge_rays)};
+  const Impl::Frame edge_frame{view,        light, edge,
+                               edge_fitted, cache, std::max(1, o.environment_samples / edge_rays)};
   std::atomic<uint64_t> edge_pixels{0};
   // One pixel from g x g stratified sub-pixel positions drawn from the pixel filter (each ray
   // weighs alike): the mean radiance, and in *coverage the share of rays that met the object.
