@@ -27,11 +27,14 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map);
 // Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
 // by Van Cittert's iteration, rho_{k+1} = rho_k + (rho_0 - G * rho_k): its first step,
 // rho_0 + (rho_0 - G * rho_0), cancels the blur to second order (G * rho = rho + sigma^2 / 2
-// Laplacian(rho) + O(sigma^4)), each further one to a higher order. The Gaussian reaches only
-// texels on the same stretch of surface (the atlas packs other charts alongside),
-// renormalised where a chart's edge cuts it off. After every step each value is put back
-// within the range of its 3 x 3 neighbours in the map as given, and in [0, 1]: no overshoot,
-// and no texel-to-texel noise made worse. sigma 0 or no iterations leave the map as it is.
+// Laplacian(rho) + O(sigma^4)), each further one to a higher order. The photos blurred the
+// surface, not the atlas: the Gaussian reaches the texels inside triangles within 2.5 sigma on
+// the surface (sigma in texel spacings, TexelSpacing) that face the same way, in whatever chart
+// holds them, so an edge between paints along a seam sharpens from both sides. After every step
+// each value is put back within the range of its neighbours within 1.5 texels on the surface in
+// the map as given, and in [0, 1]: no overshoot, and no texel-to-texel noise made worse. Gutter
+// texels then take their own chart's paint from inside. sigma 0 or no iterations leave the map
+// as it is.
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* albedo);
 
 }  // namespace relume

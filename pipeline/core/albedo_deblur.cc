@@ -8,6 +8,7 @@
 #include <tbb/parallel_for.h>
 
 #include "relume/error.h"
+#include "relume/point_grid.h"
 #include "relume/statistics.h"
 
 namespace relume {
@@ -112,6 +113,36 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
   }
 }
 
+namespace {
+
+// The texels whose centre lies inside a triangle within `reach` of each texel in 3D, facing
+// within 60 degrees of it, whatever chart of the atlas holds them, at most `max_count` (the
+// nearest), with their distances. A gutter texel's position lies beyond its triangle, over the
+// surface a neighbouring chart holds: it is never a neighbour.
+struct SurfaceNeighbour {
+  uint32_t texel;
+  float distance;
+};
+
+std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& atlas, float reach,
+                                                             size_t max_count) {
+  const PointGrid grid(atlas.positions, reach);
+  std::vector<std::vector<SurfaceNeighbour>> neighbours(atlas.Count());
+  tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+    const glm::vec3 n = atlas.normals[t];
+    const std::vector<uint32_t> near = grid.Nearest(
+        atlas.positions[t], max_count, reach,
+        [&](uint32_t k) { return atlas.inside[k] != 0 && glm::dot(atlas.normals[k], n) >= 0.5f; });
+    neighbours[t].reserve(near.size());
+    for (uint32_t k : near) {
+      neighbours[t].push_back({k, glm::distance(atlas.positions[k], atlas.positions[t])});
+    }
+  });
+  return neighbours;
+}
+
+}  // namespace
+
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* albedo) {
   if (!(sigma >= 0.0f && sigma <= 8.0f)) {
     Fail("albedo deblur: width {} texels not in [0, 8]", sigma);
@@ -125,72 +156,95 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* a
     Fail("albedo deblur: a {}x{} map for a {} atlas", albedo->width, albedo->height, res);
   }
   const float spacing = TexelSpacing(atlas);
-  const int radius = std::max(1, int(std::ceil(2.5f * sigma)));
-  const int side = 2 * radius + 1;
-  // The Gaussian's weight and the atlas distance of each offset, the same for every texel.
-  std::vector<float> weight(size_t(side) * side), atlas_distance(size_t(side) * side);
-  for (int dy = -radius; dy <= radius; ++dy) {
-    for (int dx = -radius; dx <= radius; ++dx) {
-      const size_t i = size_t(dy + radius) * side + size_t(dx + radius);
-      weight[i] = std::exp(-float(dx * dx + dy * dy) / (2.0f * sigma * sigma));
-      atlas_distance[i] = std::hypot(float(dx), float(dy));
-    }
-  }
-  // The Gaussian of `map` at texel t, over the texels on t's stretch of surface.
-  auto blurred = [&](const Image& map, size_t t) {
-    const uint32_t texel = atlas.texel_of_index[t];
-    const int cx = int(texel % res), cy = int(texel / res);
-    glm::vec3 sum(0.0f);
-    float weight_sum = 0.0f;
-    for (int dy = -radius; dy <= radius; ++dy) {
-      for (int dx = -radius; dx <= radius; ++dx) {
-        const size_t i = size_t(dy + radius) * side + size_t(dx + radius);
-        const int k = atlas.Lookup(cx + dx, cy + dy);
-        if (k < 0 || !SameStretchOfSurface(atlas, t, size_t(k), atlas_distance[i], spacing)) {
-          continue;
-        }
-        sum += weight[i] * map.Rgb(cx + dx, cy + dy);
-        weight_sum += weight[i];
-      }
-    }
-    return sum / weight_sum;  // t itself always counts
+  if (!(spacing > 0.0f)) return;  // a degenerate atlas: every texel at one point
+  // The photos blurred the surface, not the atlas: a pixel on a seam saw both charts' paint.
+  // So the Gaussian reaches every texel within 2.5 sigma on the surface, in whatever chart.
+  // At most kMaxNeighbours of them (the nearest; up to sigma ~2 texels on one chart, 1.5 where
+  // two meet) keeps memory bounded at wide blurs, which are then cut shorter.
+  constexpr size_t kMaxNeighbours = 96;
+  constexpr float kBoundsReach = 1.5f;  // texel spacings: a texel's 3 x 3 neighbours
+  const float sigma_3d = sigma * spacing;
+  const std::vector<std::vector<SurfaceNeighbour>> neighbours =
+      SurfaceNeighbours(atlas, std::max(2.5f * sigma, kBoundsReach) * spacing, kMaxNeighbours);
+  auto rgb = [&](const Image& map, uint32_t k) {
+    const uint32_t texel = atlas.texel_of_index[k];
+    return map.Rgb(int(texel % res), int(texel / res));
   };
-  // Each texel's bounds: the range of its 3 x 3 neighbours on its stretch of surface, in the map
-  // as the photos saw it. A blurred edge steepens within them, while a texel the fit got wrong,
-  // brighter or darker than all around it, is not made more so (unbounded, one step triples
-  // the variance of the fit's texel-to-texel noise).
+  // The Gaussian of `map` at texel t; 0 weight where t has no neighbour inside a triangle.
+  auto blurred = [&](const Image& map, size_t t, float* weight_sum) {
+    glm::vec3 sum(0.0f);
+    *weight_sum = 0.0f;
+    for (const SurfaceNeighbour& k : neighbours[t]) {
+      const float w = std::exp(-k.distance * k.distance / (2.0f * sigma_3d * sigma_3d));
+      sum += w * rgb(map, k.texel);
+      *weight_sum += w;
+    }
+    return *weight_sum > 0.0f ? sum / *weight_sum : glm::vec3(0.0f);
+  };
+  // Each texel's bounds: the range of its neighbours within a texel and a half on the surface
+  // (its 3 x 3 neighbours, and across a seam the other chart's), in the map as the photos saw
+  // it. A blurred edge steepens within them, while a texel the fit got wrong, brighter or
+  // darker than all around it, is not made more so (unbounded, one step triples the variance
+  // of the fit's texel-to-texel noise).
   const Image observed = *albedo;
   std::vector<glm::vec3> low(atlas.Count()), high(atlas.Count());
   tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
-    const uint32_t texel = atlas.texel_of_index[t];
-    const int cx = int(texel % res), cy = int(texel / res);
-    glm::vec3 lo(1e30f), hi(-1e30f);
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int k = atlas.Lookup(cx + dx, cy + dy);
-        if (k < 0 ||
-            !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)), spacing)) {
-          continue;
-        }
-        lo = glm::min(lo, observed.Rgb(cx + dx, cy + dy));
-        hi = glm::max(hi, observed.Rgb(cx + dx, cy + dy));
-      }
+    glm::vec3 lo = rgb(observed, uint32_t(t)), hi = lo;
+    for (const SurfaceNeighbour& k : neighbours[t]) {
+      if (k.distance > kBoundsReach * spacing) break;  // nearest first
+      lo = glm::min(lo, rgb(observed, k.texel));
+      hi = glm::max(hi, rgb(observed, k.texel));
     }
     low[t] = glm::clamp(lo, 0.0f, 1.0f);
     high[t] = glm::clamp(hi, 0.0f, 1.0f);
   });
-  // Van Cittert's iteration, each step projected onto the bounds: rho_{k+1} = rho_k + (rho_0 -
-  // G * rho_k). Its first step is rho_0 + (rho_0 - G * rho_0), which cancels the blur to second
-  // order; the later ones to higher orders, where the bounds keep the noise from growing.
+  // Van Cittert's iteration over the texels inside triangles, each step projected onto the
+  // bounds: rho_{k+1} = rho_k + (rho_0 - G * rho_k). Its first step is rho_0 + (rho_0 - G *
+  // rho_0), which cancels the blur to second order; the later ones to higher orders, where the
+  // bounds keep the noise from growing.
   Image current = observed;
   for (int k = 0; k < iterations; ++k) {
     const Image previous = current;
     tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+      if (!atlas.inside[t]) return;
+      float weight = 0.0f;
+      const glm::vec3 g = blurred(previous, t, &weight);
+      if (weight <= 0.0f) return;
       const uint32_t texel = atlas.texel_of_index[t];
       const int cx = int(texel % res), cy = int(texel / res);
-      const glm::vec3 step = previous.Rgb(cx, cy) + observed.Rgb(cx, cy) - blurred(previous, t);
+      const glm::vec3 step = previous.Rgb(cx, cy) + observed.Rgb(cx, cy) - g;
       current.SetRgb(cx, cy, glm::clamp(step, low[t], high[t]));
     });
+  }
+  // A gutter texel, which only a render's bilinear lookup along its chart's edge reads, takes
+  // its chart's paint as deblurred: the mean of its atlas neighbours on the same stretch of
+  // surface inside triangles, or, a ring further out, of those already given theirs.
+  std::vector<uint8_t> done(atlas.inside.begin(), atlas.inside.end());
+  for (int ring = 0; ring < 4; ++ring) {
+    std::vector<uint8_t> next = done;
+    tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
+      if (done[t]) return;
+      const uint32_t texel = atlas.texel_of_index[t];
+      const int cx = int(texel % res), cy = int(texel / res);
+      glm::vec3 sum(0.0f);
+      int count = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int k = atlas.Lookup(cx + dx, cy + dy);
+          if (k < 0 || !done[size_t(k)] ||
+              !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)),
+                                    spacing)) {
+            continue;
+          }
+          sum += current.Rgb(cx + dx, cy + dy);
+          ++count;
+        }
+      }
+      if (count == 0) return;
+      current.SetRgb(cx, cy, sum / float(count));
+      next[t] = 1;
+    });
+    done = std::move(next);
   }
   *albedo = std::move(current);  // texels off the atlas as they were
 }

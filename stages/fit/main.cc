@@ -146,8 +146,9 @@ int main(int argc, char** argv) {
         app.add_option("--albedo-deblur", albedo_psf,
                        "The photos' blur (point-spread standard deviation, in photo pixels) "
                        "taken back out of the diffuse albedo map, whose renders blur it again, "
-                       "and out of the charts' edges, where it mixed in the surface beyond the "
-                       "seam (0: keep the map as the photos saw it)")
+                       "on the surface and so across the charts' seams, and out of the charts' "
+                       "edges, where it mixed in the surface beyond the seam (0: keep the map "
+                       "as the photos saw it)")
             ->check(CLI::Range(0.0, 2.0))
             ->capture_default_str();
         app.add_option("--albedo-deblur-iterations", albedo_deblur_iterations,
@@ -201,7 +202,10 @@ int main(int argc, char** argv) {
             {"metal_max_diffuse", options.metal_max_diffuse},
             {"fill_neighbours", options.fill_neighbours},
             {"albedo_deblur", albedo_psf},
-            {"albedo_deblur_iterations", albedo_deblur_iterations}};
+            {"albedo_deblur_iterations", albedo_deblur_iterations},
+            // The blur is taken out on the surface, across seams: a map deblurred in the atlas
+            // alone (before this entry) is out of date.
+            {"albedo_deblur_kernel", "surface"}};
         relume::StageRun run(ws, "fit", params, {ws / "separate", ws / "mesh", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("fit is up to date; skipping (use --force to rerun)");

@@ -1,6 +1,7 @@
 // Deblurring the diffuse albedo: a blurred edge between two paints comes back sharper, flat
 // paint stays as it is, and no chart borrows from another packed beside it in the atlas; the
-// rings along a chart's edge, which saw beyond it, take the paint from inside.
+// rings along a chart's edge, which saw beyond it, take the paint from inside; a paint edge along
+// a seam sharpens from both charts, as the photos blurred it on the surface.
 #include "relume/albedo_deblur.h"
 
 #include <gtest/gtest.h>
@@ -111,6 +112,58 @@ TEST(AlbedoDeblur, KeepsToItsOwnChart) {
   }
   DeblurAlbedo(atlas, 1.5f, 3, &albedo);
   ExpectChartPaint(atlas, albedo);
+}
+
+// A 2 cm square cut along x = 0 into two charts 16 texels apart in the atlas: red paint on the
+// left half, blue on the right, so that the paints' edge is the seam (a map painted in UV
+// space). The photos blurred the surface, not the atlas: near the seam each chart saw the
+// other's paint, as a Gaussian of `sigma` texels across x = 0.
+TEST(AlbedoDeblur, SharpensAPaintEdgeAlongASeam) {
+  Mesh mesh;
+  const float h = 0.01f;
+  testing::AppendQuad(&mesh, {glm::vec3(-h, -h, 0), {0, -h, 0}, {0, h, 0}, {-h, h, 0}}, {0, 0},
+                      {0.25f, 0.5f});
+  testing::AppendQuad(&mesh, {glm::vec3(0, -h, 0), {h, -h, 0}, {h, h, 0}, {0, h, 0}}, {0.5f, 0},
+                      {0.75f, 0.5f});
+  mesh.ComputeNormals();
+  const TexelAtlas atlas = RasterizeAtlas(mesh, kRes);
+  const float spacing = TexelSpacing(atlas);
+  const double sigma = 1.0;
+  Image albedo(kRes, kRes, 3, 0.0f);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const float share = float(Phi(atlas.positions[t].x / (sigma * spacing)));
+    albedo.SetRgb(int(texel % kRes), int(texel / kRes), kRed + share * (kBlue - kRed));
+  }
+  // The squared error to the paints over the texels inside triangles within 3 texels of the
+  // seam, each chart's own paint.
+  auto seam_error = [&](const Image& map) {
+    double error = 0.0;
+    for (size_t t = 0; t < atlas.Count(); ++t) {
+      if (!atlas.inside[t] || std::abs(atlas.positions[t].x) > 3.0f * spacing) continue;
+      const uint32_t texel = atlas.texel_of_index[t];
+      const glm::vec3 paint = atlas.positions[t].x < 0 ? kRed : kBlue;
+      const glm::vec3 d = map.Rgb(int(texel % kRes), int(texel / kRes)) - paint;
+      error += glm::dot(d, d);
+    }
+    return error;
+  };
+  Image deblurred = albedo;
+  DeblurAlbedo(atlas, float(sigma), 3, &deblurred);
+  const double before = seam_error(albedo), after = seam_error(deblurred);
+  ASSERT_GT(before, 0.0);
+  EXPECT_LT(after, 0.5 * before) << after / before;
+  // A gutter texel takes its own chart's paint, which a render's bilinear lookup along the
+  // edge blends in, not the other chart's that lies beyond it on the surface.
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    if (atlas.inside[t]) continue;
+    const uint32_t texel = atlas.texel_of_index[t];
+    const bool left_chart = texel % kRes < 24;  // the gap between the charts: columns 16-31
+    const glm::vec3 got = deblurred.Rgb(int(texel % kRes), int(texel / kRes));
+    EXPECT_LT(glm::distance(got, left_chart ? kRed : kBlue),
+              glm::distance(got, left_chart ? kBlue : kRed))
+        << texel % kRes << ", " << texel / kRes;
+  }
 }
 
 TEST(ReplaceSeamBand, OuterRingsTakeThePaintFromInside) {
