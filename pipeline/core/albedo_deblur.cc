@@ -10,6 +10,7 @@
 #include "relume/error.h"
 #include "relume/point_grid.h"
 #include "relume/statistics.h"
+#include "relume/texel_fill.h"
 
 namespace relume {
 
@@ -216,36 +217,9 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* a
       current.SetRgb(cx, cy, glm::clamp(step, low[t], high[t]));
     });
   }
-  // A gutter texel, which only a render's bilinear lookup along its chart's edge reads, takes
-  // its chart's paint as deblurred: the mean of its atlas neighbours on the same stretch of
-  // surface inside triangles, or, a ring further out, of those already given theirs.
-  std::vector<uint8_t> done(atlas.inside.begin(), atlas.inside.end());
-  for (int ring = 0; ring < 4; ++ring) {
-    std::vector<uint8_t> next = done;
-    tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
-      if (done[t]) return;
-      const uint32_t texel = atlas.texel_of_index[t];
-      const int cx = int(texel % res), cy = int(texel / res);
-      glm::vec3 sum(0.0f);
-      int count = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int k = atlas.Lookup(cx + dx, cy + dy);
-          if (k < 0 || !done[size_t(k)] ||
-              !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)),
-                                    spacing)) {
-            continue;
-          }
-          sum += current.Rgb(cx + dx, cy + dy);
-          ++count;
-        }
-      }
-      if (count == 0) return;
-      current.SetRgb(cx, cy, sum / float(count));
-      next[t] = 1;
-    });
-    done = std::move(next);
-  }
+  // Gutter texels, which a render reads only along their chart's edge, take its paint as
+  // deblurred.
+  FillGutterFromInside(atlas, &current);
   *albedo = std::move(current);  // texels off the atlas as they were
 }
 

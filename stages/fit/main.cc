@@ -11,6 +11,7 @@
 #include "relume/json_io.h"
 #include "relume/shoot.h"
 #include "relume/stage.h"
+#include "relume/texel_fill.h"
 
 namespace {
 
@@ -205,7 +206,9 @@ int main(int argc, char** argv) {
             {"albedo_deblur_iterations", albedo_deblur_iterations},
             // The blur is taken out on the surface, across seams: a map deblurred in the atlas
             // alone (before this entry) is out of date.
-            {"albedo_deblur_kernel", "surface"}};
+            {"albedo_deblur_kernel", "surface"},
+            // F0 and alpha along the charts' edges taken from inside (before: the albedo only).
+            {"chart_edge_maps", "diffuse_albedo,specular_f0,ggx_alpha"}};
         relume::StageRun run(ws, "fit", params, {ws / "separate", ws / "mesh", shoot_json});
         if (!force && run.UpToDate()) {
           spdlog::info("fit is up to date; skipping (use --force to rerun)");
@@ -262,13 +265,20 @@ int main(int argc, char** argv) {
           sigma = std::min(4.0f, float(albedo_psf * pixel));
           // The blur reaches 2 sigma across a chart's edge.
           seam_band = int(std::ceil(2.0f * sigma));
-          relume::ReplaceSeamBand(atlas, seam_band, &maps.diffuse_albedo);
+          // The blur mixed the surface beyond a chart's edge into its F0 and alpha as well: on
+          // torus_metal, where the metals change at seams, a line of dielectric along them.
+          for (relume::Image* map : {&maps.diffuse_albedo, &maps.specular_f0, &maps.ggx_alpha}) {
+            relume::ReplaceSeamBand(atlas, seam_band, map);
+          }
           relume::DeblurAlbedo(atlas, sigma, albedo_deblur_iterations, &maps.diffuse_albedo);
           spdlog::info(
               "diffuse albedo deblurred ({} steps): the blur of {:.2f} px is {:.2f} texels (a "
               "photo pixel spans {:.2f}); {} texels along the charts' edges taken from inside",
               albedo_deblur_iterations, albedo_psf, sigma, pixel, seam_band);
         }
+        // Whatever the blur, a gutter texel's samples saw the surface beyond its chart's edge.
+        relume::FillGutterFromInside(atlas, &maps.specular_f0);
+        relume::FillGutterFromInside(atlas, &maps.ggx_alpha);
         const relume::fs::path maps_dir = run.Output() / "maps";
         relume::fs::create_directories(maps_dir);
         relume::WriteImage(maps_dir / "diffuse_albedo.exr", maps.diffuse_albedo, true);

@@ -1,10 +1,12 @@
 // Texels without data take their material from the nearest fitted surface in 3D, not from
-// their atlas neighbours (which across a seam belong to another part of the object).
+// their atlas neighbours (which across a seam belong to another part of the object); gutter
+// texels, which saw the surface beyond their chart's edge, take their own chart's values.
 #include "relume/texel_fill.h"
 
 #include <gtest/gtest.h>
 
 #include "quad_mesh.h"
+#include "relume/error.h"
 
 namespace relume {
 namespace {
@@ -67,6 +69,56 @@ TEST(TexelFill, NothingToFillFromLeavesTheMapsAlone) {
   EXPECT_EQ(FillFromNearestTexels(atlas, std::vector<uint8_t>(atlas.Count(), 0), 8, &maps), 0u);
   EXPECT_EQ(maps.At(4, 4).diffuse_albedo, glm::vec3(0.25f));
   EXPECT_EQ(FillFromNearestTexels(atlas, std::vector<uint8_t>(atlas.Count(), 1), 8, &maps), 0u);
+}
+
+// Two charts meeting along a seam on the surface (x = 0), apart in the atlas (columns 0-15 and
+// 32-47 at 64 texels). Each gutter texel holds the other chart's material, as if its samples
+// had seen only the surface beyond the seam.
+TEST(TexelFill, GutterTexelsTakeTheirOwnChartsValuesFromInside) {
+  const int res = 64;
+  Mesh mesh;
+  const float h = 0.01f;
+  testing::AppendQuad(&mesh, {glm::vec3(-h, -h, 0), {0, -h, 0}, {0, h, 0}, {-h, h, 0}}, {0, 0},
+                      {0.25f, 0.5f});
+  testing::AppendQuad(&mesh, {glm::vec3(0, -h, 0), {h, -h, 0}, {h, h, 0}, {0, h, 0}}, {0.5f, 0},
+                      {0.75f, 0.5f});
+  mesh.ComputeNormals();
+  const TexelAtlas atlas = RasterizeAtlas(mesh, res);
+  const glm::vec3 f0_left(0.04f), f0_right(0.95f, 0.64f, 0.54f);
+  const float alpha_left = 0.3f, alpha_right = 0.1f;
+  Image f0(res, res, 3, 0.0f), alpha(res, res, 1, 0.0f);
+  size_t gutter = 0;
+  auto left_chart = [&](size_t t) { return atlas.texel_of_index[t] % res < 24; };
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % res), y = int(texel / res);
+    const bool left = left_chart(t) == (atlas.inside[t] != 0);
+    gutter += atlas.inside[t] ? 0 : 1;
+    f0.SetRgb(x, y, left ? f0_left : f0_right);
+    alpha.At(x, y, 0) = left ? alpha_left : alpha_right;
+  }
+  ASSERT_GT(gutter, 0u);
+  const Image f0_before = f0, alpha_before = alpha;
+  FillGutterFromInside(atlas, &f0);
+  FillGutterFromInside(atlas, &alpha);
+  for (size_t t = 0; t < atlas.Count(); ++t) {
+    const uint32_t texel = atlas.texel_of_index[t];
+    const int x = int(texel % res), y = int(texel / res);
+    if (atlas.inside[t]) {
+      EXPECT_EQ(f0.Rgb(x, y), f0_before.Rgb(x, y)) << x << ", " << y;
+      EXPECT_EQ(alpha.At(x, y, 0), alpha_before.At(x, y, 0)) << x << ", " << y;
+      continue;
+    }
+    const bool left = left_chart(t);
+    EXPECT_NEAR(glm::distance(f0.Rgb(x, y), left ? f0_left : f0_right), 0.0f, 1e-6f)
+        << x << ", " << y;
+    EXPECT_NEAR(alpha.At(x, y, 0), left ? alpha_left : alpha_right, 1e-6f) << x << ", " << y;
+  }
+  // Untouched off the atlas; a map of another size, or of more than 4 channels, refused.
+  EXPECT_EQ(f0.Rgb(60, 60), glm::vec3(0.0f));
+  Image small(res / 2, res / 2, 3, 0.0f), wide(res, res, 5, 0.0f);
+  EXPECT_THROW(FillGutterFromInside(atlas, &small), Error);
+  EXPECT_THROW(FillGutterFromInside(atlas, &wide), Error);
 }
 
 }  // namespace
