@@ -41,4 +41,18 @@ inline Mesh SquareMesh(glm::vec3 centre, float half, glm::vec2 uv0, glm::vec2 uv
   return mesh;
 }
 
+// Two squares of side 2 * half facing +z that meet along x = 0 on the surface, the left one
+// (x < 0) on UV [0, 0.25] x [0, 0.5] and the right one on [0.5, 0.75] x [0, 0.5]: two charts
+// apart in the atlas whose shared edge is a seam.
+inline Mesh TwoChartsAlongASeam(float half) {
+  Mesh mesh;
+  const float h = half;
+  AppendQuad(&mesh, {glm::vec3(-h, -h, 0), {0, -h, 0}, {0, h, 0}, {-h, h, 0}}, {0, 0},
+             {0.25f, 0.5f});
+  AppendQuad(&mesh, {glm::vec3(0, -h, 0), {h, -h, 0}, {h, h, 0}, {0, h, 0}}, {0.5f, 0},
+             {0.75f, 0.5f});
+  mesh.ComputeNormals();
+  return mesh;
+}
+
 }  // namespace relume::testing

@@ -119,14 +119,7 @@ TEST(AlbedoDeblur, KeepsToItsOwnChart) {
 // space). The photos blurred the surface, not the atlas: near the seam each chart saw the
 // other's paint, as a Gaussian of `sigma` texels across x = 0.
 TEST(AlbedoDeblur, SharpensAPaintEdgeAlongASeam) {
-  Mesh mesh;
-  const float h = 0.01f;
-  testing::AppendQuad(&mesh, {glm::vec3(-h, -h, 0), {0, -h, 0}, {0, h, 0}, {-h, h, 0}}, {0, 0},
-                      {0.25f, 0.5f});
-  testing::AppendQuad(&mesh, {glm::vec3(0, -h, 0), {h, -h, 0}, {h, h, 0}, {0, h, 0}}, {0.5f, 0},
-                      {0.75f, 0.5f});
-  mesh.ComputeNormals();
-  const TexelAtlas atlas = RasterizeAtlas(mesh, kRes);
+  const TexelAtlas atlas = RasterizeAtlas(testing::TwoChartsAlongASeam(0.01f), kRes);
   const float spacing = TexelSpacing(atlas);
   const double sigma = 1.0;
   Image albedo(kRes, kRes, 3, 0.0f);

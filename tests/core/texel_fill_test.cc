@@ -76,14 +76,7 @@ TEST(TexelFill, NothingToFillFromLeavesTheMapsAlone) {
 // had seen only the surface beyond the seam.
 TEST(TexelFill, GutterTexelsTakeTheirOwnChartsValuesFromInside) {
   const int res = 64;
-  Mesh mesh;
-  const float h = 0.01f;
-  testing::AppendQuad(&mesh, {glm::vec3(-h, -h, 0), {0, -h, 0}, {0, h, 0}, {-h, h, 0}}, {0, 0},
-                      {0.25f, 0.5f});
-  testing::AppendQuad(&mesh, {glm::vec3(0, -h, 0), {h, -h, 0}, {h, h, 0}, {0, h, 0}}, {0.5f, 0},
-                      {0.75f, 0.5f});
-  mesh.ComputeNormals();
-  const TexelAtlas atlas = RasterizeAtlas(mesh, res);
+  const TexelAtlas atlas = RasterizeAtlas(testing::TwoChartsAlongASeam(0.01f), res);
   const glm::vec3 f0_left(0.04f), f0_right(0.95f, 0.64f, 0.54f);
   const float alpha_left = 0.3f, alpha_right = 0.1f;
   Image f0(res, res, 3, 0.0f), alpha(res, res, 1, 0.0f);
