@@ -19,12 +19,13 @@ namespace relume {
 size_t FillFromNearestTexels(const TexelAtlas& atlas, const std::vector<uint8_t>& has_data,
                              int neighbours, MaterialMaps* maps);
 
-// A gutter texel (its centre outside every triangle: atlas.inside 0) lies beyond its chart's
-// edge, over surface that another chart holds, and its samples saw that surface; yet only a
-// render's bilinear lookup along the edge reads it, as this chart's. It takes its own chart's
-// values from inside: ring by ring outwards (at most `rings`), the mean of its atlas neighbours
-// on the same stretch of surface (SameStretchOfSurface) inside triangles or already filled.
-// Texels inside triangles, and gutter texels with no such neighbour, keep their values.
+// A gutter texel (its centre outside every triangle: atlas.inside 0) stands for its
+// triangle's closest point, on the chart's edge, so its samples saw the seam and the surface
+// beyond it, which another chart holds; yet only a render's bilinear lookup along the edge
+// reads it, as this chart's. It takes its own chart's values from inside: ring by ring
+// outwards (at most `rings`), the mean of its atlas neighbours on the same stretch of surface
+// (SameStretchOfSurface) inside triangles or already filled. Texels inside triangles, and
+// gutter texels with no such neighbour, keep their values.
 void FillGutterFromInside(const TexelAtlas& atlas, Image* map, int rings = 4);
 
 }  // namespace relume
