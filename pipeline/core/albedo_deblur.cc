@@ -118,8 +118,9 @@ namespace {
 
 // The texels whose centre lies inside a triangle within `reach` of each texel in 3D, facing
 // within 60 degrees of it, whatever chart of the atlas holds them, at most `max_count` (the
-// nearest), with their distances. A gutter texel's position lies beyond its triangle, over the
-// surface a neighbouring chart holds: it is never a neighbour.
+// nearest), with their distances. A gutter texel stands for its triangle's closest point, on
+// the chart's edge, which the texels inside already cover, and holds what the photos saw of
+// the seam: it is never a neighbour.
 struct SurfaceNeighbour {
   uint32_t texel;
   float distance;
