@@ -4,6 +4,7 @@
 // neighbour is another part of the object. The nearest texels in 3D are the same surface.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -27,5 +28,28 @@ size_t FillFromNearestTexels(const TexelAtlas& atlas, const std::vector<uint8_t>
 // (SameStretchOfSurface) inside triangles or already filled. Texels inside triangles, and
 // gutter texels with no such neighbour, keep their values.
 void FillGutterFromInside(const TexelAtlas& atlas, Image* map, int rings = 4);
+
+// Sets texel t of `map` (at most 4 channels) to the mean of its 3 x 3 atlas neighbours, itself
+// included, that `take(k, dx, dy)` accepts (k their atlas index, at offset dx, dy); returns
+// false, t unchanged, when it accepts none. The ring passes of the gutter fill and the seam
+// band differ only in whom they take.
+template <typename Take>
+bool SetToMeanOfAtlasNeighbours(const TexelAtlas& atlas, size_t t, const Take& take, Image* map) {
+  const uint32_t res = uint32_t(atlas.resolution);
+  const int cx = int(atlas.texel_of_index[t] % res), cy = int(atlas.texel_of_index[t] / res);
+  std::array<float, 4> sum{};
+  int count = 0;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int k = atlas.Lookup(cx + dx, cy + dy);
+      if (k < 0 || !take(size_t(k), dx, dy)) continue;
+      for (int c = 0; c < map->channels; ++c) sum[size_t(c)] += map->At(cx + dx, cy + dy, c);
+      ++count;
+    }
+  }
+  if (count == 0) return false;
+  for (int c = 0; c < map->channels; ++c) map->At(cx, cy, c) = sum[size_t(c)] / float(count);
+  return true;
+}
 
 }  // namespace relume

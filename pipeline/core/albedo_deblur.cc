@@ -94,22 +94,10 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
   for (int d = band - 1; d >= 0; --d) {
     tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
       if (depth[t] != d) return;
-      const uint32_t texel = atlas.texel_of_index[t];
-      const int cx = int(texel % res), cy = int(texel / res);
-      float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-      const int channels = map->channels;
-      int count = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int k = atlas.Lookup(cx + dx, cy + dy);
-          // A neighbour elsewhere on the surface is on an edge itself (depth 0): left out.
-          if (k < 0 || (depth[size_t(k)] >= 0 && depth[size_t(k)] <= d)) continue;
-          for (int c = 0; c < channels; ++c) sum[c] += map->At(cx + dx, cy + dy, c);
-          ++count;
-        }
-      }
-      if (count == 0) return;  // a chart too thin to have an inside
-      for (int c = 0; c < channels; ++c) map->At(cx, cy, c) = sum[c] / float(count);
+      // A neighbour elsewhere on the surface is on an edge itself (depth 0): left out. A chart
+      // too thin to have an inside keeps its values.
+      SetToMeanOfAtlasNeighbours(
+          atlas, t, [&](size_t k, int, int) { return depth[k] < 0 || depth[k] > d; }, map);
     });
   }
 }

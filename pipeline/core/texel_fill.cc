@@ -62,32 +62,17 @@ void FillGutterFromInside(const TexelAtlas& atlas, Image* map, int rings) {
     Fail("gutter fill: a {}x{}x{} map for a {} atlas", map->width, map->height, map->channels, res);
   }
   const float spacing = TexelSpacing(atlas);
-  const int channels = map->channels;
   std::vector<uint8_t> done(atlas.inside.begin(), atlas.inside.end());
   // A pass writes only texels not yet done and reads only done ones: no copy of the map.
   for (int ring = 0; ring < rings; ++ring) {
     std::vector<uint8_t> next = done;
     tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
       if (done[t]) return;
-      const uint32_t texel = atlas.texel_of_index[t];
-      const int cx = int(texel % res), cy = int(texel / res);
-      std::array<float, 4> sum{};
-      int count = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int k = atlas.Lookup(cx + dx, cy + dy);
-          if (k < 0 || !done[size_t(k)] ||
-              !SameStretchOfSurface(atlas, t, size_t(k), std::hypot(float(dx), float(dy)),
-                                    spacing)) {
-            continue;
-          }
-          for (int c = 0; c < channels; ++c) sum[size_t(c)] += map->At(cx + dx, cy + dy, c);
-          ++count;
-        }
-      }
-      if (count == 0) return;
-      for (int c = 0; c < channels; ++c) map->At(cx, cy, c) = sum[size_t(c)] / float(count);
-      next[t] = 1;
+      auto take = [&](size_t k, int dx, int dy) {
+        return done[k] != 0 &&
+               SameStretchOfSurface(atlas, t, k, std::hypot(float(dx), float(dy)), spacing);
+      };
+      if (SetToMeanOfAtlasNeighbours(atlas, t, take, map)) next[t] = 1;
     });
     done = std::move(next);
   }
