@@ -64,7 +64,9 @@ struct FitOptions {
   // its prior from the well-sampled texels there whose diffuse albedo is within
   // `region_albedo_tolerance` of its own: the same material, seen better. Off its peak a
   // polished metal is as dark as black paint; its neighbours say which it may be (0: off).
-  int region_radius = 48;
+  // 64, not 48: on torus_metal the copper the flash caught least then finds well-seen copper
+  // (its unconfident metal texels' F0 error, 90th percentile, 94 % -> 41 %).
+  int region_radius = 64;
   float region_min_confidence = 0.5f;
   float region_albedo_tolerance = 0.05f;
   int region_min_texels = 8;
