@@ -29,10 +29,10 @@ size_t FillFromNearestTexels(const TexelAtlas& atlas, const std::vector<uint8_t>
 // gutter texels with no such neighbour, keep their values.
 void FillGutterFromInside(const TexelAtlas& atlas, Image* map, int rings = 4);
 
-// Sets texel t of `map` (at most 4 channels) to the mean of its 3 x 3 atlas neighbours, itself
-// included, that `take(k, dx, dy)` accepts (k their atlas index, at offset dx, dy); returns
-// false, t unchanged, when it accepts none. The ring passes of the gutter fill and the seam
-// band differ only in whom they take.
+// Sets texel t of `map` (at most 4 channels) to the mean of the texels of its 3 x 3 atlas
+// window that `take(k, dx, dy)` accepts (k their atlas index, at offset dx, dy; t itself is
+// offered too, at 0, 0); returns false, t unchanged, when it accepts none. The ring passes of
+// the gutter fill and the seam band differ only in whom they take.
 template <typename Take>
 bool SetToMeanOfAtlasNeighbours(const TexelAtlas& atlas, size_t t, const Take& take, Image* map) {
   const uint32_t res = uint32_t(atlas.resolution);
