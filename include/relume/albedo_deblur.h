@@ -24,6 +24,18 @@ double PhotoPixelInTexels(const TexelAtlas& atlas, const SampleStack& samples,
 // occluding edge) no longer bleeds into the chart. band 0 leaves the map as it is.
 void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map);
 
+// The texels whose centre lies inside a triangle within `reach` of each texel in 3D, facing
+// within 60 degrees of it, whatever chart of the atlas holds them, at most `max_count` (the
+// nearest first), with their distances. A gutter texel stands for its triangle's closest point,
+// on the chart's edge, which the texels inside already cover, and holds what the photos saw of
+// the seam: it is never a neighbour.
+struct SurfaceNeighbour {
+  uint32_t texel;
+  float distance;
+};
+std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& atlas, float reach,
+                                                             size_t max_count);
+
 // Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
 // by Van Cittert's iteration, rho_{k+1} = rho_k + (rho_0 - G * rho_k): its first step,
 // rho_0 + (rho_0 - G * rho_0), cancels the blur to second order (G * rho = rho + sigma^2 / 2

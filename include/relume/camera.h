@@ -44,6 +44,10 @@ struct Camera {
   glm::dvec3 FlashPosition(const glm::dvec3& offset_camera) const;
 };
 
+// A pinhole camera at `center` looking at `target`, image y pointing away from `up`.
+Camera LookAt(const glm::dvec3& center, const glm::dvec3& target, const glm::dvec3& up,
+              const Intrinsics& intrinsics);
+
 struct CameraSet {
   std::vector<Camera> cameras;
   const Camera* Find(const std::string& image_name) const;

@@ -153,6 +153,26 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs
                   const std::vector<PhotoGeometry>& photos, double flash_intensity,
                   const glm::vec3& diffuse_estimate, const FitOptions& options);
 
+// One sample's reading of a texel's diffuse albedo under its fitted material: the radiance
+// with the fitted specular and mirror terms taken off, over the diffuse shading,
+// (L - F0 (E D G / (4 n.l n.v) + R)) pi / (E + I), and the weight that reading has in the fit
+// (1 / its noise, times the shading; Cauchy's weight at the fitted values).
+struct DiffuseReading {
+  uint32_t photo = 0;
+  glm::vec3 albedo{0.0f};
+  float weight = 0.0f;
+  uint32_t censored = 0;        // bit c: channel c clipped, its reading a lower bound
+  float specular_share = 0.0f;  // of the radiance's luminance, the fitted specular terms'
+};
+// The readings of the samples FitTexel keeps (not the grazing ones) about `normal`, the fit's.
+std::vector<DiffuseReading> DiffuseReadings(const glm::vec3& x, const glm::vec3& normal,
+                                            const Observation* obs, size_t count,
+                                            const std::vector<PhotoGeometry>& photos,
+                                            double flash_intensity, const Material& material,
+                                            const FitOptions& options,
+                                            const glm::vec3* indirect = nullptr,
+                                            const glm::vec3* reflected = nullptr);
+
 struct FitSummary {
   size_t texels = 0;
   size_t fitted = 0;  // texels with enough samples

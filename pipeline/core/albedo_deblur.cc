@@ -102,18 +102,6 @@ void ReplaceSeamBand(const TexelAtlas& atlas, int band, Image* map) {
   }
 }
 
-namespace {
-
-// The texels whose centre lies inside a triangle within `reach` of each texel in 3D, facing
-// within 60 degrees of it, whatever chart of the atlas holds them, at most `max_count` (the
-// nearest), with their distances. A gutter texel stands for its triangle's closest point, on
-// the chart's edge, which the texels inside already cover, and holds what the photos saw of
-// the seam: it is never a neighbour.
-struct SurfaceNeighbour {
-  uint32_t texel;
-  float distance;
-};
-
 std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& atlas, float reach,
                                                              size_t max_count) {
   const PointGrid grid(atlas.positions, reach);
@@ -130,8 +118,6 @@ std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& a
   });
   return neighbours;
 }
-
-}  // namespace
 
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* albedo) {
   if (!(sigma >= 0.0f && sigma <= 8.0f)) {

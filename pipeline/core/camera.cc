@@ -252,4 +252,23 @@ CameraSet ReadCameras(const std::filesystem::path& path) {
   Fail("{}: unknown camera format (expected .json, .xml or a COLMAP model folder)", path.string());
 }
 
+Camera LookAt(const glm::dvec3& center, const glm::dvec3& target, const glm::dvec3& up,
+              const Intrinsics& intrinsics) {
+  const glm::dvec3 forward = glm::normalize(target - center);
+  glm::dvec3 right = glm::cross(forward, up);
+  if (glm::length(right) < 1e-9) right = glm::cross(forward, glm::dvec3(1, 0, 0));
+  if (glm::length(right) < 1e-9) right = glm::cross(forward, glm::dvec3(0, 1, 0));
+  right = glm::normalize(right);
+  const glm::dvec3 down = glm::cross(forward, right);  // rows right, down, forward: det +1
+  Camera camera;
+  camera.intrinsics = intrinsics;
+  for (int i = 0; i < 3; ++i) {
+    camera.R[i][0] = right[i];
+    camera.R[i][1] = down[i];
+    camera.R[i][2] = forward[i];
+  }
+  camera.t = -camera.R * center;
+  return camera;
+}
+
 }  // namespace relume

@@ -75,6 +75,7 @@ constexpr double kCoverageSpreads = 0.5;
 
 // The per-sample quantities the model needs, precomputed once per texel.
 struct FitSample {
+  uint32_t photo;    // the observation's photo
   float irradiance;  // E (n.l) / r^2
   float n_dot_l, n_dot_v, n_dot_h;
   glm::vec3 radiance;
@@ -350,6 +351,40 @@ float LobeCoverage(const std::vector<FitSample>& samples, float alpha) {
   return std::clamp((3.0f - min_tan / alpha) / 2.0f, 0.0f, 1.0f);
 }
 
+// The samples of a texel at x with normal n as the model sees them: geometry, radiance and
+// weight (1 / the measurement's expected noise, times n.v to the view-weight exponent).
+// Grazing samples (either cosine at most 0.02) are left out.
+std::vector<FitSample> MakeFitSamples(const glm::vec3& x, const glm::vec3& n,
+                                      const Observation* obs, size_t count,
+                                      const std::vector<PhotoGeometry>& photos,
+                                      double flash_intensity, const TexelPrior& prior,
+                                      const FitOptions& options, const glm::vec3* indirect,
+                                      const glm::vec3* reflected) {
+  std::vector<FitSample> samples;
+  samples.reserve(count);
+  const float prior_diffuse_luminance = Luminance(prior.diffuse);
+  for (size_t i = 0; i < count; ++i) {
+    const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
+    if (g.n_dot_l <= 0.02f || g.n_dot_v <= 0.02f) continue;
+    const float luminance = Luminance(obs[i].radiance);
+    const float irradiance = float(flash_intensity * g.n_dot_l / g.r2);
+    const float diffuse = irradiance * prior_diffuse_luminance / float(kPi);
+    // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
+    // the diffuse samples while still letting them set F0 and alpha.
+    const float noise =
+        options.noise_floor + options.noise_relative * luminance +
+        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse +
+        (reflected ? options.reflection_noise * prior.reflection_f0 * Luminance(reflected[i])
+                   : 0.0f);
+    samples.push_back({obs[i].photo, irradiance, g.n_dot_l, g.n_dot_v, std::max(g.n_dot_h, 0.0f),
+                       obs[i].radiance, std::pow(g.n_dot_v, options.view_weight_exponent) / noise,
+                       obs[i].saturated, g.l, g.v, g.h, float(flash_intensity / g.r2),
+                       indirect ? indirect[i] : glm::vec3(0.0f),
+                       reflected ? reflected[i] : glm::vec3(0.0f)});
+  }
+  return samples;
+}
+
 }  // namespace
 
 TexelFit FitTexel(const glm::vec3& x, const glm::vec3& n, const Observation* obs, size_t count,
@@ -389,28 +424,8 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   const glm::vec3 n = options.refine_normals && glm::dot(prior.normal, prior.normal) > 0.5f
                           ? prior.normal
                           : mesh_normal;
-  std::vector<FitSample> samples;
-  samples.reserve(count);
-  const float prior_diffuse_luminance = Luminance(prior.diffuse);
-  for (size_t i = 0; i < count; ++i) {
-    const SampleGeometry g = ObservationGeometry(x, n, photos[obs[i].photo]);
-    if (g.n_dot_l <= 0.02f || g.n_dot_v <= 0.02f) continue;
-    const float luminance = Luminance(obs[i].radiance);
-    const float irradiance = float(flash_intensity * g.n_dot_l / g.r2);
-    const float diffuse = irradiance * prior_diffuse_luminance / float(kPi);
-    // Noise grows with the signal (JPEG, photon noise); this keeps highlights from swamping
-    // the diffuse samples while still letting them set F0 and alpha.
-    const float noise =
-        options.noise_floor + options.noise_relative * luminance +
-        options.grazing_diffuse_noise * (1.0f / g.n_dot_v - 1.0f) * diffuse +
-        (reflected ? options.reflection_noise * prior.reflection_f0 * Luminance(reflected[i])
-                   : 0.0f);
-    samples.push_back({irradiance, g.n_dot_l, g.n_dot_v, std::max(g.n_dot_h, 0.0f), obs[i].radiance,
-                       std::pow(g.n_dot_v, options.view_weight_exponent) / noise, obs[i].saturated,
-                       g.l, g.v, g.h, float(flash_intensity / g.r2),
-                       indirect ? indirect[i] : glm::vec3(0.0f),
-                       reflected ? reflected[i] : glm::vec3(0.0f)});
-  }
+  std::vector<FitSample> samples = MakeFitSamples(x, n, obs, count, photos, flash_intensity, prior,
+                                                  options, indirect, reflected);
   TexelFit fit;
   fit.samples = int(samples.size());
   fit.normal = n;
@@ -519,6 +534,45 @@ TexelFit FitTexel(const glm::vec3& x, const glm::vec3& mesh_normal, const Observ
   fit.confidence = std::min(1.0f, float(samples.size()) / (3.0f * float(options.min_samples))) *
                    (0.1f + 0.9f * fit.lobe_coverage);
   return fit;
+}
+
+std::vector<DiffuseReading> DiffuseReadings(const glm::vec3& x, const glm::vec3& normal,
+                                            const Observation* obs, size_t count,
+                                            const std::vector<PhotoGeometry>& photos,
+                                            double flash_intensity, const Material& material,
+                                            const FitOptions& options, const glm::vec3* indirect,
+                                            const glm::vec3* reflected) {
+  // The noise model as the fit's second pass saw it: around the texel's own fitted values.
+  TexelPrior around = DielectricPrior(material.diffuse_albedo, options);
+  around.reflection_f0 = Luminance(material.specular_f0);
+  const std::vector<FitSample> samples = MakeFitSamples(
+      x, normal, obs, count, photos, flash_intensity, around, options, indirect, reflected);
+  std::vector<DiffuseReading> readings;
+  readings.reserve(samples.size());
+  for (const FitSample& s : samples) {
+    const float lobe = Lobe(s, material.alpha, options.smith_g);
+    DiffuseReading reading;
+    reading.photo = s.photo;
+    reading.censored = s.censored;
+    double robust = 0;  // the squared residual over the Cauchy loss's scale, all channels
+    glm::vec3 specular_rgb(0.0f);
+    for (int c = 0; c < 3; ++c) {
+      const float shading = (s.irradiance + s.indirect[c]) / float(kPi);
+      const float specular = material.specular_f0[c] * (s.irradiance * lobe + s.reflected[c]);
+      reading.albedo[c] = (s.radiance[c] - specular) / std::max(shading, 1e-12f);
+      specular_rgb[c] = specular;
+      const double r = Residual(double(shading * material.diffuse_albedo[c] + specular), s, c) /
+                       options.robust_scale;
+      robust += r * r;
+    }
+    reading.specular_share = Luminance(specular_rgb) / std::max(Luminance(s.radiance), 1e-6f);
+    // Cauchy's weight at the fitted values (iteratively reweighted least squares' first
+    // step): a misregistered sample weighs as little here as it pulled in the fit.
+    const float shading = (s.irradiance + Luminance(s.indirect)) / float(kPi);
+    reading.weight = s.weight * shading / float(std::sqrt(1.0 + robust / 3.0));
+    readings.push_back(reading);
+  }
+  return readings;
 }
 
 }  // namespace relume
