@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "relume/albedo_deblur.h"
+#include "relume/albedo_super_resolution.h"
 #include "relume/fitting.h"
 #include "relume/interreflection.h"
 #include "relume/json_io.h"
@@ -42,6 +43,15 @@ int main(int argc, char** argv) {
   // renders did not lose on the whole (README, The pipeline).
   float albedo_psf = 0.6f;
   int albedo_deblur_iterations = 3;
+  // The albedo fitted from all the samples at once through each photo's footprint, off by
+  // default: on the synthetic shoots its maps come out sharper, but their renders score a
+  // little lower (README, The pipeline). The blur, reach and prior are the best of those tried
+  // there.
+  relume::AlbedoSuperResolutionOptions super_resolution;
+  super_resolution.sigma_pixels = 0.8f;
+  super_resolution.iterations = 0;
+  super_resolution.prior_weight = 0.01f;
+  super_resolution.reach_texels = 4.0f;
   std::string normals = "auto";
   return relume::StageMain(
       "fit", argc, argv,
@@ -158,6 +168,17 @@ int main(int argc, char** argv) {
                        "to higher orders")
             ->check(CLI::Range(1, 16))
             ->capture_default_str();
+        app.add_option("--albedo-super-resolution", super_resolution.iterations,
+                       "Conjugate-gradient steps of the diffuse albedo's fit to all the "
+                       "samples at once, each read through its photo's pixel footprint on the "
+                       "surface (0: the albedo texel by texel, then the deblur above)")
+            ->check(CLI::Range(0, 200))
+            ->capture_default_str();
+        app.add_option("--albedo-super-resolution-blur", super_resolution.sigma_pixels,
+                       "The photos' blur the albedo's fit to all samples models (point-spread "
+                       "standard deviation, in photo pixels)")
+            ->check(CLI::Range(0.1, 4.0))
+            ->capture_default_str();
         app.add_option("--fill-neighbours", options.fill_neighbours,
                        "Texels without data take the median material of this many nearest "
                        "fitted texels (0: they keep the prior, black where no photo saw them)")
@@ -204,6 +225,8 @@ int main(int argc, char** argv) {
             {"fill_neighbours", options.fill_neighbours},
             {"albedo_deblur", albedo_psf},
             {"albedo_deblur_iterations", albedo_deblur_iterations},
+            {"albedo_super_resolution", super_resolution.iterations},
+            {"albedo_super_resolution_blur", super_resolution.sigma_pixels},
             // The blur is taken out on the surface, across seams: a map deblurred in the atlas
             // alone (before this entry) is out of date.
             {"albedo_deblur_kernel", "surface"},
@@ -267,16 +290,30 @@ int main(int argc, char** argv) {
           seam_band = int(std::ceil(2.0f * sigma));
           // The blur mixed the surface beyond a chart's edge into its F0 and alpha as well: on
           // torus_metal, where the metals change at seams, a line of dielectric along them.
-          for (relume::Image* map : {&maps.diffuse_albedo, &maps.specular_f0, &maps.ggx_alpha}) {
+          for (relume::Image* map : {&maps.specular_f0, &maps.ggx_alpha}) {
             relume::ReplaceSeamBand(atlas, seam_band, map);
           }
-          relume::DeblurAlbedo(atlas, sigma, albedo_deblur_iterations, &maps.diffuse_albedo);
           spdlog::info(
-              "diffuse albedo deblurred ({} steps): the blur of {:.2f} px is {:.2f} texels (a "
-              "photo pixel spans {:.2f}); {} texels along the charts' edges taken from inside",
-              albedo_deblur_iterations, albedo_psf, sigma, pixel, seam_band);
+              "the photos' blur of {:.2f} px is {:.2f} texels (a photo pixel spans "
+              "{:.2f}); {} texels along the charts' edges taken from inside",
+              albedo_psf, sigma, pixel, seam_band);
         }
-        // Whatever the blur, a gutter texel's samples saw the surface beyond its chart's edge.
+        if (super_resolution.iterations > 0) {
+          // From the map as fitted, under the F0 and alpha whose chart edges are settled.
+          relume::SuperResolveAlbedo(atlas, samples, cameras, photos, flash.intensity, maps,
+                                     options, interreflection_rays > 0 ? &indirect : nullptr,
+                                     reflection_rays > 0 ? &reflected : nullptr, super_resolution,
+                                     &maps.diffuse_albedo);
+        }
+        // The chart's edges saw beyond the seam in every fit: a pixel there is two paints,
+        // which the footprints cannot part where the atlas holds the other side elsewhere.
+        relume::ReplaceSeamBand(atlas, seam_band, &maps.diffuse_albedo);
+        if (super_resolution.iterations == 0 && sigma > 0) {
+          relume::DeblurAlbedo(atlas, sigma, albedo_deblur_iterations, &maps.diffuse_albedo);
+          spdlog::info("diffuse albedo deblurred ({} steps)", albedo_deblur_iterations);
+        } else if (super_resolution.iterations > 0) {
+          relume::FillGutterFromInside(atlas, &maps.diffuse_albedo);
+        }
         relume::FillGutterFromInside(atlas, &maps.specular_f0);
         relume::FillGutterFromInside(atlas, &maps.ggx_alpha);
         const relume::fs::path maps_dir = run.Output() / "maps";
