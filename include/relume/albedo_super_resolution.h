@@ -39,9 +39,11 @@ struct AlbedoSuperResolutionOptions {
 // Replaces `albedo` (the atlas's map as fitted, texel by texel, from the same samples) by the
 // map that, blurred through each photo's footprint (a Gaussian of `sigma_pixels` in that
 // photo's pixels, carried onto the surface by its projection), best explains every sample's
-// diffuse reading (DiffuseReadings, under `maps`' fitted F0, alpha and normal). Texels with
-// confidence 0 give no readings; texels no footprint reaches keep their value. Gutter texels
-// are left as they are (the caller fills them from inside).
+// diffuse reading (DiffuseReadings, under `maps`' fitted F0, alpha and normal), each value then
+// kept within the range of its 3 x 3 neighbours on the surface in the map as fitted. Texels
+// with confidence 0 give no readings, metal ones (F0 above 0.2) none either and keep their
+// value, as do texels no footprint reaches. Gutter texels are left as they are (the caller
+// fills them from inside). `photos` and `cameras` are the same photos in the same order.
 void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
                         const CameraSet& cameras, const std::vector<PhotoGeometry>& photos,
                         double flash_intensity, const MaterialMaps& maps,

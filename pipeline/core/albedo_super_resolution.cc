@@ -34,6 +34,8 @@ constexpr size_t kMaxFootprint = 64;
 // A texel fitted with more F0 than any dielectric has is metal (or a glint the fit took for
 // one): its diffuse albedo is held, not read.
 constexpr float kMaxDielectricF0 = 0.2f;
+// The prior's weight on a metal texel, times the others': it keeps its value as fitted.
+constexpr float kHeld = 1e4f;
 constexpr float kBoundsReach = 1.5f;  // texel spacings: a texel's 3 x 3 neighbours
 
 // A photo's projection to first order about a surface point: the rows of d(pixel)/d(world).
@@ -92,6 +94,10 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
   if (albedo->width != res || albedo->height != res || albedo->channels < 3) {
     Fail("albedo super-resolution: a {}x{} map for a {} atlas", albedo->width, albedo->height, res);
   }
+  if (photos.size() != cameras.cameras.size()) {
+    Fail("albedo super-resolution: {} photos' geometry for {} cameras", photos.size(),
+         cameras.cameras.size());
+  }
   const size_t count = std::min(atlas.Count(), samples.TexelCount());
   const float spacing = TexelSpacing(atlas);
   if (count == 0 || !(spacing > 0.0f)) return;
@@ -133,9 +139,7 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
       const DiffuseReading& r = per_texel[t][i];
       stack.readings[stack.offsets[t] + i] = r;
       stack.projections[stack.offsets[t] + i] =
-          r.photo < cameras.cameras.size()
-              ? ProjectionJacobian(cameras.cameras[r.photo], atlas.positions[t])
-              : ProjectionRows{};
+          ProjectionJacobian(cameras.cameras[r.photo], atlas.positions[t]);
     }
     std::vector<DiffuseReading>().swap(per_texel[t]);
   });
@@ -185,11 +189,11 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
     if (own[t] > 0.0f) seen.push_back(own[t]);
   }
   if (seen.empty()) return;
-  const float floor = 0.1f * float(Median(std::vector<double>(seen.begin(), seen.end())));
+  const float weight_floor = 0.1f * float(Median(std::vector<double>(seen.begin(), seen.end())));
   std::vector<float> prior(count);
   Field start(count);
   for (size_t t = 0; t < count; ++t) {
-    prior[t] = options.prior_weight * std::max(own[t], floor) * (metal[t] ? 1e4f : 1.0f);
+    prior[t] = options.prior_weight * std::max(own[t], weight_floor) * (metal[t] ? kHeld : 1.0f);
     const glm::ivec2 p = pixel_of(t);
     start[t] = albedo->Rgb(p.x, p.y);
   }
