@@ -175,8 +175,8 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(0, 200))
             ->capture_default_str();
         app.add_option("--albedo-super-resolution-blur", super_resolution.sigma_pixels,
-                       "The photos' blur the albedo's fit to all samples models (point-spread "
-                       "standard deviation, in photo pixels)")
+                       "The photos' blur that the albedo's fit to all the samples models "
+                       "(point-spread standard deviation, in photo pixels)")
             ->check(CLI::Range(0.1, 4.0))
             ->capture_default_str();
         app.add_option("--fill-neighbours", options.fill_neighbours,
@@ -305,8 +305,8 @@ int main(int argc, char** argv) {
                                      reflection_rays > 0 ? &reflected : nullptr, super_resolution,
                                      &maps.diffuse_albedo);
         }
-        // The chart's edges saw beyond the seam in every fit: a pixel there is two paints,
-        // which the footprints cannot part where the atlas holds the other side elsewhere.
+        // A chart's edges saw beyond the seam, and after the super-resolution too its two outer
+        // rings come out nearer the truth taken from inside (README, The pipeline).
         relume::ReplaceSeamBand(atlas, seam_band, &maps.diffuse_albedo);
         if (super_resolution.iterations == 0 && sigma > 0) {
           relume::DeblurAlbedo(atlas, sigma, albedo_deblur_iterations, &maps.diffuse_albedo);
@@ -314,6 +314,7 @@ int main(int argc, char** argv) {
         } else if (super_resolution.iterations > 0) {
           relume::FillGutterFromInside(atlas, &maps.diffuse_albedo);
         }
+        // Whatever the blur, a gutter texel's samples saw the surface beyond its chart's edge.
         relume::FillGutterFromInside(atlas, &maps.specular_f0);
         relume::FillGutterFromInside(atlas, &maps.ggx_alpha);
         const relume::fs::path maps_dir = run.Output() / "maps";
