@@ -119,6 +119,22 @@ std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& a
   return neighbours;
 }
 
+ValueRanges NeighbourRanges(const std::vector<std::vector<SurfaceNeighbour>>& neighbours,
+                            const std::vector<glm::vec3>& values, float reach) {
+  ValueRanges ranges{std::vector<glm::vec3>(values.size()), std::vector<glm::vec3>(values.size())};
+  tbb::parallel_for(size_t(0), std::min(values.size(), neighbours.size()), [&](size_t t) {
+    glm::vec3 lo = values[t], hi = lo;
+    for (const SurfaceNeighbour& k : neighbours[t]) {
+      if (k.distance > reach) break;  // nearest first
+      lo = glm::min(lo, values[k.texel]);
+      hi = glm::max(hi, values[k.texel]);
+    }
+    ranges.low[t] = glm::clamp(lo, 0.0f, 1.0f);
+    ranges.high[t] = glm::clamp(hi, 0.0f, 1.0f);
+  });
+  return ranges;
+}
+
 void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* albedo) {
   if (!(sigma >= 0.0f && sigma <= 8.0f)) {
     Fail("albedo deblur: width {} texels not in [0, 8]", sigma);
@@ -163,17 +179,9 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* a
   // darker than all around it, is not made more so (unbounded, one step triples the variance
   // of the fit's texel-to-texel noise).
   const Image observed = *albedo;
-  std::vector<glm::vec3> low(atlas.Count()), high(atlas.Count());
-  tbb::parallel_for(size_t(0), atlas.Count(), [&](size_t t) {
-    glm::vec3 lo = rgb(observed, uint32_t(t)), hi = lo;
-    for (const SurfaceNeighbour& k : neighbours[t]) {
-      if (k.distance > kBoundsReach * spacing) break;  // nearest first
-      lo = glm::min(lo, rgb(observed, k.texel));
-      hi = glm::max(hi, rgb(observed, k.texel));
-    }
-    low[t] = glm::clamp(lo, 0.0f, 1.0f);
-    high[t] = glm::clamp(hi, 0.0f, 1.0f);
-  });
+  std::vector<glm::vec3> observed_values(atlas.Count());
+  for (size_t t = 0; t < atlas.Count(); ++t) observed_values[t] = rgb(observed, uint32_t(t));
+  const ValueRanges bounds = NeighbourRanges(neighbours, observed_values, kBoundsReach * spacing);
   // Van Cittert's iteration over the texels inside triangles, each step projected onto the
   // bounds: rho_{k+1} = rho_k + (rho_0 - G * rho_k). Its first step is rho_0 + (rho_0 - G *
   // rho_0), which cancels the blur to second order; the later ones to higher orders, where the
@@ -189,7 +197,7 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* a
       const uint32_t texel = atlas.texel_of_index[t];
       const int cx = int(texel % res), cy = int(texel / res);
       const glm::vec3 step = previous.Rgb(cx, cy) + observed.Rgb(cx, cy) - g;
-      current.SetRgb(cx, cy, glm::clamp(step, low[t], high[t]));
+      current.SetRgb(cx, cy, glm::clamp(step, bounds.low[t], bounds.high[t]));
     });
   }
   // Gutter texels, which a render reads only along their chart's edge, take its paint as

@@ -98,7 +98,12 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
     Fail("albedo super-resolution: {} photos' geometry for {} cameras", photos.size(),
          cameras.cameras.size());
   }
-  const size_t count = std::min(atlas.Count(), samples.TexelCount());
+  // Footprints reach any texel of the atlas: the samples must cover them all.
+  if (samples.TexelCount() != atlas.Count()) {
+    Fail("albedo super-resolution: samples of {} texels for an atlas of {}", samples.TexelCount(),
+         atlas.Count());
+  }
+  const size_t count = atlas.Count();
   const float spacing = TexelSpacing(atlas);
   if (count == 0 || !(spacing > 0.0f)) return;
   auto pixel_of = [&](size_t t) {
@@ -136,7 +141,14 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
   stack.projections.resize(stack.offsets[count]);
   tbb::parallel_for(size_t(0), count, [&](size_t t) {
     for (size_t i = 0; i < per_texel[t].size(); ++i) {
-      const DiffuseReading& r = per_texel[t][i];
+      DiffuseReading r = per_texel[t][i];
+      // A channel with no finite reading is left out as a clipped one is.
+      for (int c = 0; c < 3; ++c) {
+        if (!std::isfinite(r.albedo[c])) {
+          r.albedo[c] = 0.0f;
+          r.censored |= 1u << c;
+        }
+      }
       stack.readings[stack.offsets[t] + i] = r;
       stack.projections[stack.offsets[t] + i] =
           ProjectionJacobian(cameras.cameras[r.photo], atlas.positions[t]);
@@ -174,7 +186,7 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
   auto channel_weights = [](const DiffuseReading& r) {
     glm::vec3 w(r.weight * r.weight);
     for (int c = 0; c < 3; ++c) {
-      if (((r.censored >> c) & 1u) != 0 || !std::isfinite(r.albedo[c])) w[c] = 0.0f;
+      if (((r.censored >> c) & 1u) != 0) w[c] = 0.0f;
     }
     return w;
   };
@@ -205,10 +217,7 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
       });
   Field rhs =
       accumulate([&](size_t t, const DiffuseReading& r, const float* w, size_t n, Field* out) {
-        const glm::vec3 cwb =
-            channel_weights(r) * glm::vec3(std::isfinite(r.albedo.x) ? r.albedo.x : 0,
-                                           std::isfinite(r.albedo.y) ? r.albedo.y : 0,
-                                           std::isfinite(r.albedo.z) ? r.albedo.z : 0);
+        const glm::vec3 cwb = channel_weights(r) * r.albedo;
         for (size_t k = 0; k < n; ++k) (*out)[neighbours[t][k].texel] += cwb * w[k];
       });
   for (size_t t = 0; t < count; ++t) rhs[t] += prior[t] * start[t];
@@ -264,20 +273,13 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
       "albedo super-resolution: {} readings, preconditioned residual {:.3g} of the start's",
       stack.readings.size(),
       std::sqrt((rz.x + rz.y + rz.z) / std::max(rz0.x + rz0.y + rz0.z, 1e-30)));
+  // Within the range of its neighbours within a texel and a half on the surface in the map as
+  // fitted (as the deblur keeps it): an edge steepens, the fit's texel noise does not grow.
+  const ValueRanges bounds = NeighbourRanges(neighbours, start, kBoundsReach * spacing);
   for (size_t t = 0; t < count; ++t) {
     if (!atlas.inside[t]) continue;
     const glm::ivec2 p = pixel_of(t);
-    // Within the range of its neighbours within a texel and a half on the surface in the map
-    // as fitted (as the deblur keeps it): an edge steepens, the fit's texel noise does not grow.
-    glm::vec3 lo = start[t], hi = start[t];
-    for (const SurfaceNeighbour& k : neighbours[t]) {
-      if (k.distance > kBoundsReach * spacing) break;  // nearest first
-      lo = glm::min(lo, start[k.texel]);
-      hi = glm::max(hi, start[k.texel]);
-    }
-    lo = glm::clamp(lo, 0.0f, 1.0f);
-    hi = glm::clamp(hi, 0.0f, 1.0f);
-    albedo->SetRgb(p.x, p.y, glm::clamp(x[t], lo, hi));
+    albedo->SetRgb(p.x, p.y, glm::clamp(x[t], bounds.low[t], bounds.high[t]));
   }
 }
 
