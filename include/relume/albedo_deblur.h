@@ -37,14 +37,16 @@ std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& a
                                                              size_t max_count);
 
 // The bounds a sharpening keeps each texel within: the range of its own value and its
-// neighbours' within `reach` on the surface in `values` (one per atlas texel, SurfaceNeighbours'
-// lists, nearest first), and within [0, 1]. An edge between paints steepens inside them, while a
-// texel brighter or darker than all around it is not made more so.
+// neighbours' within kBoundsReachTexels texel spacings (`spacing`, TexelSpacing) on the surface
+// in `values` (one per atlas texel, as `neighbours`: SurfaceNeighbours' lists, nearest first),
+// and within [0, 1]. An edge between paints steepens inside them, while a texel brighter or
+// darker than all around it is not made more so.
+constexpr float kBoundsReachTexels = 1.5f;  // a texel's 3 x 3 neighbours
 struct ValueRanges {
   std::vector<glm::vec3> low, high;
 };
 ValueRanges NeighbourRanges(const std::vector<std::vector<SurfaceNeighbour>>& neighbours,
-                            const std::vector<glm::vec3>& values, float reach);
+                            const std::vector<glm::vec3>& values, float spacing);
 
 // Undoes a Gaussian blur of `sigma` texels (standard deviation) of `albedo` (the atlas's map)
 // by Van Cittert's iteration, rho_{k+1} = rho_k + (rho_0 - G * rho_k): its first step,

@@ -120,9 +120,13 @@ std::vector<std::vector<SurfaceNeighbour>> SurfaceNeighbours(const TexelAtlas& a
 }
 
 ValueRanges NeighbourRanges(const std::vector<std::vector<SurfaceNeighbour>>& neighbours,
-                            const std::vector<glm::vec3>& values, float reach) {
+                            const std::vector<glm::vec3>& values, float spacing) {
+  if (values.size() != neighbours.size()) {
+    Fail("neighbour ranges: {} values for {} texels", values.size(), neighbours.size());
+  }
+  const float reach = kBoundsReachTexels * spacing;
   ValueRanges ranges{std::vector<glm::vec3>(values.size()), std::vector<glm::vec3>(values.size())};
-  tbb::parallel_for(size_t(0), std::min(values.size(), neighbours.size()), [&](size_t t) {
+  tbb::parallel_for(size_t(0), values.size(), [&](size_t t) {
     glm::vec3 lo = values[t], hi = lo;
     for (const SurfaceNeighbour& k : neighbours[t]) {
       if (k.distance > reach) break;  // nearest first
@@ -154,10 +158,9 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* a
   // At most kMaxNeighbours of them (the nearest; up to sigma ~2 texels on one chart, 1.5 where
   // two meet) keeps memory bounded at wide blurs, which are then cut shorter.
   constexpr size_t kMaxNeighbours = 96;
-  constexpr float kBoundsReach = 1.5f;  // texel spacings: a texel's 3 x 3 neighbours
   const float sigma_3d = sigma * spacing;
-  const std::vector<std::vector<SurfaceNeighbour>> neighbours =
-      SurfaceNeighbours(atlas, std::max(2.5f * sigma, kBoundsReach) * spacing, kMaxNeighbours);
+  const std::vector<std::vector<SurfaceNeighbour>> neighbours = SurfaceNeighbours(
+      atlas, std::max(2.5f * sigma, kBoundsReachTexels) * spacing, kMaxNeighbours);
   auto rgb = [&](const Image& map, uint32_t k) {
     const uint32_t texel = atlas.texel_of_index[k];
     return map.Rgb(int(texel % res), int(texel / res));
@@ -181,7 +184,7 @@ void DeblurAlbedo(const TexelAtlas& atlas, float sigma, int iterations, Image* a
   const Image observed = *albedo;
   std::vector<glm::vec3> observed_values(atlas.Count());
   for (size_t t = 0; t < atlas.Count(); ++t) observed_values[t] = rgb(observed, uint32_t(t));
-  const ValueRanges bounds = NeighbourRanges(neighbours, observed_values, kBoundsReach * spacing);
+  const ValueRanges bounds = NeighbourRanges(neighbours, observed_values, spacing);
   // Van Cittert's iteration over the texels inside triangles, each step projected onto the
   // bounds: rho_{k+1} = rho_k + (rho_0 - G * rho_k). Its first step is rho_0 + (rho_0 - G *
   // rho_0), which cancels the blur to second order; the later ones to higher orders, where the

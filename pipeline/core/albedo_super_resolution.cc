@@ -36,7 +36,6 @@ constexpr size_t kMaxFootprint = 64;
 constexpr float kMaxDielectricF0 = 0.2f;
 // The prior's weight on a metal texel, times the others': it keeps its value as fitted.
 constexpr float kHeld = 1e4f;
-constexpr float kBoundsReach = 1.5f;  // texel spacings: a texel's 3 x 3 neighbours
 
 // A photo's projection to first order about a surface point: the rows of d(pixel)/d(world).
 struct ProjectionRows {
@@ -275,7 +274,7 @@ void SuperResolveAlbedo(const TexelAtlas& atlas, const SampleStack& samples,
       std::sqrt((rz.x + rz.y + rz.z) / std::max(rz0.x + rz0.y + rz0.z, 1e-30)));
   // Within the range of its neighbours within a texel and a half on the surface in the map as
   // fitted (as the deblur keeps it): an edge steepens, the fit's texel noise does not grow.
-  const ValueRanges bounds = NeighbourRanges(neighbours, start, kBoundsReach * spacing);
+  const ValueRanges bounds = NeighbourRanges(neighbours, start, spacing);
   for (size_t t = 0; t < count; ++t) {
     if (!atlas.inside[t]) continue;
     const glm::ivec2 p = pixel_of(t);
