@@ -33,6 +33,16 @@ struct MvsView {
   glm::dvec3 Unproject(double px, double py, double z) const {
     return {(px - cx) / fx * z, (py - cy) / fy * z, z};
   }
+  glm::dvec3 ToWorld(const glm::dvec3& cam) const { return glm::transpose(R) * (cam - t); }
+  // A world point's continuous pixel position and camera depth; false when it is behind the
+  // camera or outside the frame.
+  bool Project(const glm::dvec3& X, glm::dvec2* px, double* z) const {
+    const glm::dvec3 c = R * X + t;
+    if (c.z <= 0) return false;
+    *px = {fx * c.x / c.z + cx, fy * c.y / c.z + cy};
+    *z = c.z;
+    return px->x >= 0 && px->y >= 0 && px->x < width && px->y < height;
+  }
 };
 
 struct MvsViewOptions {
@@ -51,6 +61,13 @@ struct MvsViewOptions {
 std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
                                   const std::vector<SparsePoint>& points,
                                   const MvsViewOptions& options);
+
+// Chooses each view's neighbours (best first, at most options.num_neighbours): the views that
+// see most of its footprint (a grid of its pixels at `depths[i]`, the typical depth of what
+// view i shows, inside its mask when it has one) at a triangulation angle within
+// [min_angle_deg, max_angle_deg] and from a similar distance. LoadMvsViews calls it.
+void ChooseNeighbours(std::vector<MvsView>& views, const std::vector<double>& depths,
+                      const MvsViewOptions& options);
 
 // The point closest (least squares) to every camera's optical axis: where the object is.
 glm::dvec3 ViewsFocus(const std::vector<MvsView>& views);

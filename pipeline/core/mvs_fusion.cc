@@ -20,19 +20,6 @@ struct Sample {
   glm::vec3 p, n;
 };
 
-// Projects a world point into a view: continuous pixel position and camera depth.
-bool ProjectInto(const MvsView& v, const glm::dvec3& X, glm::dvec2* px, double* z) {
-  const glm::dvec3 c = v.R * X + v.t;
-  if (c.z <= 0) return false;
-  *px = {v.fx * c.x / c.z + v.cx, v.fy * c.y / c.z + v.cy};
-  *z = c.z;
-  return px->x >= 0 && px->y >= 0 && px->x < v.width && px->y < v.height;
-}
-
-glm::dvec3 ToWorld(const MvsView& v, const glm::dvec3& cam) {
-  return glm::transpose(v.R) * (cam - v.t);
-}
-
 }  // namespace
 
 FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
@@ -67,7 +54,7 @@ FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
       for (int x = 0; x < ref.width; ++x) {
         const float z = map.Depth(x, y);
         if (z <= 0) continue;
-        const glm::dvec3 X = ToWorld(ref, ref.Unproject(x + 0.5, y + 0.5, z));
+        const glm::dvec3 X = ref.ToWorld(ref.Unproject(x + 0.5, y + 0.5, z));
         const glm::dvec3 n = Rt * glm::dvec3(map.normal[size_t(y) * ref.width + x]);
         int agree = 0;
         glm::dvec3 sum = X;
@@ -75,14 +62,14 @@ FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
           const MvsView& s = views[size_t(j)];
           glm::dvec2 px;
           double zs;
-          if (!ProjectInto(s, X, &px, &zs)) continue;
+          if (!s.Project(X, &px, &zs)) continue;
           const int sx = int(px.x), sy = int(px.y);
           const float ds = maps[size_t(j)].Depth(sx, sy);
           if (ds <= 0) continue;
-          const glm::dvec3 Xs = ToWorld(s, s.Unproject(sx + 0.5, sy + 0.5, ds));
+          const glm::dvec3 Xs = s.ToWorld(s.Unproject(sx + 0.5, sy + 0.5, ds));
           glm::dvec2 back;
           double zb;
-          if (!ProjectInto(ref, Xs, &back, &zb)) continue;
+          if (!ref.Project(Xs, &back, &zb)) continue;
           const double reproj = glm::length(back - glm::dvec2(x + 0.5, y + 0.5));
           if (reproj > o.max_reprojection_px || std::abs(zb - z) > o.max_relative_depth * z) {
             continue;
@@ -135,7 +122,7 @@ FusionResult FuseDepthMaps(const std::vector<MvsView>& views,
         if (v.mask.empty()) continue;
         glm::dvec2 px;
         double z;
-        if (!ProjectInto(v, glm::dvec3(fused.positions[i]), &px, &z)) continue;
+        if (!v.Project(glm::dvec3(fused.positions[i]), &px, &z)) continue;
         if (!v.InMask(int(px.x), int(px.y))) {
           keep[i] = 0;
           return;
@@ -193,7 +180,7 @@ std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views
     for (const glm::vec3& p : points.positions) {
       glm::dvec2 px;
       double z;
-      if (!ProjectInto(v, glm::dvec3(p), &px, &z)) continue;
+      if (!v.Project(glm::dvec3(p), &px, &z)) continue;
       const int radius = std::max(1, int(std::ceil(0.5 * voxel_size * v.fx / z)));
       const int x0 = std::max(0, int(px.x) - radius),
                 x1 = std::min(v.width - 1, int(px.x) + radius);
@@ -211,7 +198,7 @@ std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views
       const glm::dvec3 p(points.positions[i]);
       glm::dvec2 px;
       double z;
-      if (!ProjectInto(v, p, &px, &z)) continue;
+      if (!v.Project(p, &px, &z)) continue;
       if (glm::dot(glm::dvec3(points.normals[i]), glm::normalize(centre - p)) < cos_facing)
         continue;
       facing[i].fetch_add(1, std::memory_order_relaxed);

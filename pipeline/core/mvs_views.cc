@@ -95,53 +95,77 @@ std::vector<uint8_t> LoadMask(const std::filesystem::path& path, const Intrinsic
   return mask;
 }
 
-// Where two views look at together: the midpoint of their optical axes' common perpendicular
-// when the axes nearly meet in front of both cameras (close-ups of one part of a large object),
-// else the point nearest to all axes.
-glm::dvec3 SharedTarget(const MvsView& a, const MvsView& b, const glm::dvec3& focus) {
-  const glm::dvec3 ca = a.Center(), cb = b.Center();
-  const glm::dvec3 da = glm::transpose(a.R) * glm::dvec3(0, 0, 1),
-                   db = glm::transpose(b.R) * glm::dvec3(0, 0, 1);
-  const double k = glm::dot(da, db), denom = 1 - k * k;
-  if (denom < 1e-4) return focus;  // parallel axes
-  const glm::dvec3 w = ca - cb;
-  const double sa = (k * glm::dot(db, w) - glm::dot(da, w)) / denom;
-  const double sb = (glm::dot(db, w) - k * glm::dot(da, w)) / denom;
-  const glm::dvec3 pa = ca + sa * da, pb = cb + sb * db;
-  if (sa <= 0 || sb <= 0 || glm::length(pa - pb) > 0.25 * std::min(sa, sb)) return focus;
-  return 0.5 * (pa + pb);
+// What a view shows: its pixels on a grid over the central 80 % of the frame (inside its mask
+// when it has one), lifted to `depth`, the typical depth of the surface it sees. A neighbour is
+// judged by how much of this it sees and from where, so a close-up of one part of a large
+// object gets partners that see that part, not ones whose optical axes merely cross its own
+// somewhere in front of both cameras.
+std::vector<glm::dvec3> Footprint(const MvsView& v, double depth) {
+  constexpr int kGrid = 8;
+  std::vector<glm::dvec3> inside, all;
+  for (int gy = 0; gy < kGrid; ++gy) {
+    for (int gx = 0; gx < kGrid; ++gx) {
+      const int x = int((0.1 + 0.8 * (gx + 0.5) / kGrid) * v.width);
+      const int y = int((0.1 + 0.8 * (gy + 0.5) / kGrid) * v.height);
+      const glm::dvec3 X = v.ToWorld(v.Unproject(x + 0.5, y + 0.5, depth));
+      all.push_back(X);
+      if (!v.mask.empty() && v.InMask(x, y)) inside.push_back(X);
+    }
+  }
+  return inside.empty() ? all : inside;
 }
 
-bool Sees(const MvsView& v, const glm::dvec3& X) {
-  const glm::dvec3 c = v.R * X + v.t;
-  if (c.z <= 0) return false;
-  const double x = v.fx * c.x / c.z + v.cx, y = v.fy * c.y / c.z + v.cy;
-  return x >= 0.1 * v.width && y >= 0.1 * v.height && x < 0.9 * v.width && y < 0.9 * v.height;
+// How well `other` pairs with the view whose footprint is `footprint` (centre `centre`): the
+// share of the footprint it sees, times a preference for triangulation angles (median over
+// the shared points) near `ideal`, divided by the resolution mismatch (the ratio of the two
+// cameras' distances). Zero when it sees under 30 % of the footprint or the angle is outside
+// [lo, hi].
+double PairScore(const std::vector<glm::dvec3>& footprint, const glm::dvec3& centre,
+                 const MvsView& other, double lo, double hi, double ideal) {
+  constexpr double kMinShared = 0.3;
+  std::vector<double> angles, scales;
+  const glm::dvec3 other_centre = other.Center();
+  for (const glm::dvec3& X : footprint) {
+    glm::dvec2 px;
+    double z;
+    if (!other.Project(X, &px, &z)) continue;
+    const glm::dvec3 di = X - centre, dj = X - other_centre;
+    const double ri = glm::length(di), rj = glm::length(dj);
+    angles.push_back(std::acos(std::clamp(glm::dot(di, dj) / (ri * rj), -1.0, 1.0)));
+    scales.push_back(std::max(ri, rj) / std::min(ri, rj));
+  }
+  const double shared = double(angles.size()) / double(footprint.size());
+  if (angles.empty() || shared < kMinShared) return 0;
+  const auto median = [](std::vector<double>& values) {
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+  };
+  const double angle = median(angles), scale = median(scales);
+  if (angle < lo || angle > hi) return 0;
+  return shared * std::exp(-std::pow((angle - ideal) / (0.5 * (hi - lo)), 2)) / scale;
 }
 
-void ChooseNeighbours(std::vector<MvsView>& views, const glm::dvec3& focus,
+}  // namespace
+
+void ChooseNeighbours(std::vector<MvsView>& views, const std::vector<double>& depths,
                       const MvsViewOptions& o) {
   const double lo = o.min_angle_deg * M_PI / 180, hi = o.max_angle_deg * M_PI / 180;
   const double ideal = 0.5 * (lo + hi) * 0.6;  // favour small baselines: better matches
+  if (depths.size() != views.size())
+    Fail("multi-view stereo: {} footprint depths for {} views", depths.size(), views.size());
   tbb::parallel_for(size_t(0), views.size(), [&](size_t i) {
+    const std::vector<glm::dvec3> footprint = Footprint(views[i], depths[i]);
+    const glm::dvec3 centre = views[i].Center();
     std::vector<std::pair<double, int>> scored;
     // A view with fewer than 2 partners in range (sparse photo sets) accepts up to 1.5 x the
     // largest angle: wide-baseline matches beat an empty depth map.
     for (double widen : {1.0, 1.5}) {
       if (scored.size() >= 2) break;
       scored.clear();
-      const double top = hi * widen;
       for (size_t j = 0; j < views.size(); ++j) {
         if (j == i) continue;
-        const glm::dvec3 X = SharedTarget(views[i], views[j], focus);
-        if (!Sees(views[i], X) || !Sees(views[j], X)) continue;
-        const glm::dvec3 di = X - views[i].Center(), dj = X - views[j].Center();
-        const double ri = glm::length(di), rj = glm::length(dj);
-        const double angle = std::acos(std::clamp(glm::dot(di, dj) / (ri * rj), -1.0, 1.0));
-        if (angle < lo || angle > top) continue;
-        const double scale = std::max(ri, rj) / std::min(ri, rj);  // resolution mismatch
-        const double s = std::exp(-std::pow((angle - ideal) / (0.5 * (hi - lo)), 2)) / scale;
-        scored.push_back({-s, int(j)});
+        const double s = PairScore(footprint, centre, views[j], lo, hi * widen, ideal);
+        if (s > 0) scored.push_back({-s, int(j)});
       }
     }
     std::sort(scored.begin(), scored.end());
@@ -151,8 +175,6 @@ void ChooseNeighbours(std::vector<MvsView>& views, const glm::dvec3& focus,
     }
   });
 }
-
-}  // namespace
 
 std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
                                   const std::vector<SparsePoint>& points,
@@ -167,6 +189,7 @@ std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
   }
   if (options.max_views > 0 && int(chosen.size()) > options.max_views) {
     std::vector<const Camera*> subset;
+    subset.reserve(size_t(options.max_views));
     for (int i = 0; i < options.max_views; ++i) {
       subset.push_back(chosen[size_t(double(i) * chosen.size() / options.max_views)]);
     }
@@ -202,10 +225,12 @@ std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
   double median_distance = 0;
   {
     std::vector<double> d;
+    d.reserve(views.size());
     for (const MvsView& v : views) d.push_back(glm::length(v.Center() - focus));
     std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
     median_distance = d[d.size() / 2];
   }
+  std::vector<double> footprint_depths;
   for (MvsView& v : views) {
     std::vector<double> depths;
     for (const SparsePoint& p : points) {
@@ -218,19 +243,21 @@ std::vector<MvsView> LoadMvsViews(const Shoot& shoot, const CameraSet& cameras,
       std::sort(depths.begin(), depths.end());
       v.depth_min = 0.8 * depths[depths.size() / 100];
       v.depth_max = 1.25 * depths[depths.size() - 1 - depths.size() / 100];
+      footprint_depths.push_back(depths[depths.size() / 2]);
     } else {
       // No sparse points (imported cameras): the object lies around the focus, within a
       // radius of 0.7 times the typical camera distance (close-ups come nearer than that).
       const double z = (v.R * focus + v.t).z;
       v.depth_min = std::max(0.05 * z, z - 0.7 * median_distance);
       v.depth_max = z + 0.7 * median_distance;
+      footprint_depths.push_back(z);
     }
     if (!(v.depth_max > v.depth_min && v.depth_min > 0)) {
       Fail("multi-view stereo: photo {} does not look at the object (depth range {}..{})", v.name,
            v.depth_min, v.depth_max);
     }
   }
-  ChooseNeighbours(views, focus, options);
+  ChooseNeighbours(views, footprint_depths, options);
   for (const MvsView& v : views) {
     if (v.neighbours.empty()) {
       spdlog::warn(

@@ -161,6 +161,74 @@ TEST(MvsTest, FusionKeepsConsistentPointsOnTheSurface) {
 // A surface sampled densely, plus a sparse phantom layer 1 cm inside it (what polished metal's
 // mirrored surroundings fuse into): from the sample's 64 views all around, the surface is the
 // front-most in most of the views facing it, the phantom in almost none.
+// A camera at `centre` looking at `target` (up roughly +z), 480 x 320 pixels, focal `f` px.
+MvsView LookAt(const glm::dvec3& centre, const glm::dvec3& target, double f) {
+  MvsView v;
+  v.width = 480;
+  v.height = 320;
+  v.fx = v.fy = f;
+  v.cx = 240;
+  v.cy = 160;
+  const glm::dvec3 z = glm::normalize(target - centre);
+  const glm::dvec3 x = glm::normalize(glm::cross(z, glm::dvec3(0, 0, 1)));
+  const glm::dvec3 y = glm::cross(z, x);
+  v.R = glm::transpose(glm::dmat3(x, y, z));  // rows: the camera axes in the world
+  v.t = -v.R * centre;
+  return v;
+}
+
+bool SeesPoint(const MvsView& v, const glm::dvec3& X) {
+  glm::dvec2 px;
+  double z;
+  return v.Project(X, &px, &z);
+}
+
+TEST(MvsTest, CloseUpsPairWithViewsThatSeeWhatTheyShow) {
+  // A large object's walk-around (24 wide views 2 m from its centre) and, like the Rodin's
+  // close-ups of its shins, 16 close views 0.3 m from a thin part 0.9 m off the centre, each
+  // aimed at another point along it: their optical axes seldom cross one another's.
+  std::vector<MvsView> views;
+  std::vector<double> depths;
+  for (int i = 0; i < 24; ++i) {
+    const double a = 2 * M_PI * i / 24;
+    views.push_back(LookAt({2 * std::cos(a), 2 * std::sin(a), 0.3}, {0, 0, 0}, 400));
+    depths.push_back(2.0);
+  }
+  std::vector<glm::dvec3> aims;
+  for (int i = 0; i < 16; ++i) {
+    const double a = -1.0 + 2.0 * (i % 8) / 7, e = i < 8 ? 0.1 : 0.5;  // azimuth, elevation
+    const glm::dvec3 aim(0.9, 0.3 * std::sin(3.0 * i), 0);
+    const glm::dvec3 dir(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+    views.push_back(LookAt(aim + 0.3 * dir, aim, 400));
+    depths.push_back(0.3);
+    aims.push_back(aim);
+  }
+  const MvsViewOptions o;
+  ChooseNeighbours(views, depths, o);
+  for (size_t i = 24; i < views.size(); ++i) {
+    const glm::dvec3 X = aims[i - 24];
+    ASSERT_GE(views[i].neighbours.size(), 3u) << "close-up " << i;
+    // PatchMatch's cost is the mean of the best 3 neighbours' (PatchMatchOptions::best_k).
+    int seeing = 0;
+    for (int j : views[i].neighbours) {
+      const MvsView& n = views[size_t(j)];
+      seeing += SeesPoint(n, X);
+      // At the point it shows, not where the two optical axes pass each other.
+      const glm::dvec3 di = glm::normalize(X - views[i].Center()),
+                       dj = glm::normalize(X - n.Center());
+      const double angle = std::acos(std::clamp(glm::dot(di, dj), -1.0, 1.0)) * 180 / M_PI;
+      EXPECT_LE(angle, o.max_angle_deg) << "close-up " << i << ", neighbour " << j;
+    }
+    EXPECT_GE(seeing, 3) << "close-up " << i;
+  }
+  for (size_t i = 0; i < 24; ++i) {
+    ASSERT_GE(views[i].neighbours.size(), 3u) << "wide view " << i;
+    int seeing = 0;
+    for (int j : views[i].neighbours) seeing += SeesPoint(views[size_t(j)], glm::dvec3(0.0));
+    EXPECT_GE(seeing, 3) << "wide view " << i;
+  }
+}
+
 TEST(MvsTest, VisibilityTellsPointsBehindTheSurfaceFromTheSurface) {
   const auto& views = Sample().views;
   const Mesh& truth = Sample().truth;
