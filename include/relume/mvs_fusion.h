@@ -60,7 +60,8 @@ struct PointVisibility {
 };
 
 // For each point, in how many views it is the front-most of `points` (within `tolerance`
-// metres of the nearest point splatted onto that pixel), among the views facing it. Points
+// metres of the nearest point splatted onto that pixel, or of the depth its own surface's
+// splats span in a view whose pixel is wider than a voxel), among the views facing it. Points
 // are splatted as squares of their voxel's projected size, at least 3 pixels across, so a
 // surface leaves no gaps for what lies behind it to show through.
 std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views,

@@ -169,6 +169,10 @@ std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views
                                                const OrientedPoints& points, double voxel_size,
                                                double tolerance, double max_view_angle_deg) {
   const double cos_facing = std::cos(max_view_angle_deg * M_PI / 180);
+  const double tan_facing = std::tan(max_view_angle_deg * M_PI / 180);
+  const auto splat_radius = [voxel_size](const MvsView& v, double z) {
+    return std::max(1, int(std::ceil(0.5 * voxel_size * v.fx / z)));
+  };
   std::vector<std::atomic<int>> visible(points.size()), facing(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     visible[i].store(0, std::memory_order_relaxed);
@@ -181,7 +185,7 @@ std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views
       glm::dvec2 px;
       double z;
       if (!v.Project(glm::dvec3(p), &px, &z)) continue;
-      const int radius = std::max(1, int(std::ceil(0.5 * voxel_size * v.fx / z)));
+      const int radius = splat_radius(v, z);
       const int x0 = std::max(0, int(px.x) - radius),
                 x1 = std::min(v.width - 1, int(px.x) + radius);
       const int y0 = std::max(0, int(px.y) - radius),
@@ -202,7 +206,12 @@ std::vector<PointVisibility> CountVisibleViews(const std::vector<MvsView>& views
       if (glm::dot(glm::dvec3(points.normals[i]), glm::normalize(centre - p)) < cos_facing)
         continue;
       facing[i].fetch_add(1, std::memory_order_relaxed);
-      if (z <= front[size_t(int(px.y)) * v.width + int(px.x)] + tolerance) {
+      // The splats of the point's own surface reach (radius + 1/2) pixels from its pixel's
+      // centre, that many pixel footprints over the surface, and up to tan(max view angle)
+      // times that nearer in depth: more than `tolerance` where a view's pixel is wider than a
+      // voxel (its splats 3 pixels at least), where the surface would otherwise hide itself.
+      const double own_surface = tan_facing * (splat_radius(v, z) + 0.5) * z / v.fx;
+      if (z <= front[size_t(int(px.y)) * v.width + int(px.x)] + std::max(tolerance, own_surface)) {
         visible[i].fetch_add(1, std::memory_order_relaxed);
       }
     }

@@ -287,5 +287,38 @@ TEST(MvsTest, VisibilityTellsPointsBehindTheSurfaceFromTheSurface) {
               double(surface_kept) / surface.size(), double(phantom_kept) / phantom.size());
 }
 
+TEST(MvsTest, AFarObliqueViewDoesNotHideASurfaceBehindItself) {
+  // A flat patch sampled at the voxel, seen from views whose pixel is 3 voxels wide (the
+  // Rodin's full-length views beside its close-ups), up to 55 degrees from its normal: its
+  // own splats must not count as a surface in front of it.
+  const double voxel = 0.005;
+  OrientedPoints plane;
+  for (int i = -100; i <= 100; ++i) {
+    for (int j = -100; j <= 100; ++j) {
+      plane.positions.emplace_back(float(i * voxel), float(j * voxel), 0.0f);
+      plane.normals.emplace_back(0.0f, 0.0f, 1.0f);
+    }
+  }
+  std::vector<MvsView> views;
+  for (double deg : {0.0, 30.0, 45.0, 55.0}) {
+    const double a = deg * M_PI / 180;
+    // Up must not be the viewing direction: look along a slightly tilted axis at 0 degrees.
+    views.push_back(LookAt({6 * std::sin(a) + 0.01, 0.01, 6 * std::cos(a)}, {0, 0, 0}, 400));
+  }
+  const FusionOptions defaults;
+  const std::vector<PointVisibility> seen =
+      CountVisibleViews(views, plane, voxel, defaults.visibility_tolerance_voxels * voxel,
+                        defaults.max_view_angle_deg);
+  size_t faced = 0, hidden = 0, dropped = 0;
+  for (const PointVisibility& p : seen) {
+    faced += size_t(p.facing);
+    hidden += size_t(p.facing - p.visible);
+    dropped += p.visible < defaults.min_visible_fraction * p.facing;
+  }
+  EXPECT_EQ(faced, 4 * plane.size());
+  EXPECT_LT(double(hidden) / double(faced), 0.05);
+  EXPECT_EQ(dropped, 0u);
+}
+
 }  // namespace
 }  // namespace relume
