@@ -124,6 +124,8 @@ double PairScore(const std::vector<glm::dvec3>& footprint, const glm::dvec3& cen
                  const MvsView& other, double lo, double hi, double ideal) {
   constexpr double kMinShared = 0.3;
   std::vector<double> angles, scales;
+  angles.reserve(footprint.size());
+  scales.reserve(footprint.size());
   const glm::dvec3 other_centre = other.Center();
   for (const glm::dvec3& X : footprint) {
     glm::dvec2 px;

@@ -158,9 +158,6 @@ TEST(MvsTest, FusionKeepsConsistentPointsOnTheSurface) {
   for (const glm::vec3& p : upper.points.positions) EXPECT_GT(p.z, low_z);
 }
 
-// A surface sampled densely, plus a sparse phantom layer 1 cm inside it (what polished metal's
-// mirrored surroundings fuse into): from the sample's 64 views all around, the surface is the
-// front-most in most of the views facing it, the phantom in almost none.
 // A camera at `centre` looking at `target` (up roughly +z), 480 x 320 pixels, focal `f` px.
 MvsView LookAt(const glm::dvec3& centre, const glm::dvec3& target, double f) {
   MvsView v;
@@ -229,6 +226,9 @@ TEST(MvsTest, CloseUpsPairWithViewsThatSeeWhatTheyShow) {
   }
 }
 
+// A surface sampled densely, plus a sparse phantom layer 1 cm inside it (what polished metal's
+// mirrored surroundings fuse into): from the sample's 64 views all around, the surface is the
+// front-most in most of the views facing it, the phantom in almost none.
 TEST(MvsTest, VisibilityTellsPointsBehindTheSurfaceFromTheSurface) {
   const auto& views = Sample().views;
   const Mesh& truth = Sample().truth;
