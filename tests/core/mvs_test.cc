@@ -158,19 +158,25 @@ TEST(MvsTest, FusionKeepsConsistentPointsOnTheSurface) {
   for (const glm::vec3& p : upper.points.positions) EXPECT_GT(p.z, low_z);
 }
 
-// A camera at `centre` looking at `target` (up roughly +z), 480 x 320 pixels, focal `f` px.
-MvsView LookAt(const glm::dvec3& centre, const glm::dvec3& target, double f) {
+// The stereo view of a 480 x 320 pinhole camera at `centre` looking at `target` (up +z),
+// focal `f` px.
+MvsView ViewLookingAt(const glm::dvec3& centre, const glm::dvec3& target, double f) {
+  Intrinsics k;
+  k.width = 480;
+  k.height = 320;
+  k.fx = k.fy = f;
+  k.cx = 240;
+  k.cy = 160;
+  const Camera camera = LookAt(centre, target, {0, 0, 1}, k);
   MvsView v;
-  v.width = 480;
-  v.height = 320;
-  v.fx = v.fy = f;
-  v.cx = 240;
-  v.cy = 160;
-  const glm::dvec3 z = glm::normalize(target - centre);
-  const glm::dvec3 x = glm::normalize(glm::cross(z, glm::dvec3(0, 0, 1)));
-  const glm::dvec3 y = glm::cross(z, x);
-  v.R = glm::transpose(glm::dmat3(x, y, z));  // rows: the camera axes in the world
-  v.t = -v.R * centre;
+  v.width = k.width;
+  v.height = k.height;
+  v.fx = k.fx;
+  v.fy = k.fy;
+  v.cx = k.cx;
+  v.cy = k.cy;
+  v.R = camera.R;
+  v.t = camera.t;
   return v;
 }
 
@@ -188,7 +194,7 @@ TEST(MvsTest, CloseUpsPairWithViewsThatSeeWhatTheyShow) {
   std::vector<double> depths;
   for (int i = 0; i < 24; ++i) {
     const double a = 2 * M_PI * i / 24;
-    views.push_back(LookAt({2 * std::cos(a), 2 * std::sin(a), 0.3}, {0, 0, 0}, 400));
+    views.push_back(ViewLookingAt({2 * std::cos(a), 2 * std::sin(a), 0.3}, {0, 0, 0}, 400));
     depths.push_back(2.0);
   }
   std::vector<glm::dvec3> aims;
@@ -196,7 +202,7 @@ TEST(MvsTest, CloseUpsPairWithViewsThatSeeWhatTheyShow) {
     const double a = -1.0 + 2.0 * (i % 8) / 7, e = i < 8 ? 0.1 : 0.5;  // azimuth, elevation
     const glm::dvec3 aim(0.9, 0.3 * std::sin(3.0 * i), 0);
     const glm::dvec3 dir(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
-    views.push_back(LookAt(aim + 0.3 * dir, aim, 400));
+    views.push_back(ViewLookingAt(aim + 0.3 * dir, aim, 400));
     depths.push_back(0.3);
     aims.push_back(aim);
   }
@@ -303,7 +309,7 @@ TEST(MvsTest, AFarObliqueViewDoesNotHideASurfaceBehindItself) {
   for (double deg : {0.0, 30.0, 45.0, 55.0}) {
     const double a = deg * M_PI / 180;
     // Up must not be the viewing direction: look along a slightly tilted axis at 0 degrees.
-    views.push_back(LookAt({6 * std::sin(a) + 0.01, 0.01, 6 * std::cos(a)}, {0, 0, 0}, 400));
+    views.push_back(ViewLookingAt({6 * std::sin(a) + 0.01, 0.01, 6 * std::cos(a)}, {0, 0, 0}, 400));
   }
   const FusionOptions defaults;
   const std::vector<PointVisibility> seen =
